@@ -1,0 +1,1 @@
+# The estimation and mapping core. Knows nothing about files or command lines.

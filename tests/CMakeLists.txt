@@ -1,0 +1,44 @@
+include(GoogleTest)
+
+# Unit tests of the stage kit.
+add_executable(stagekit_test
+  stagekit/config_test.cpp
+  stagekit/stage_folder_test.cpp
+  stagekit/progress_test.cpp
+  stagekit/manifest_test.cpp)
+target_link_libraries(stagekit_test PRIVATE metroloc_stagekit GTest::gtest_main)
+target_compile_definitions(stagekit_test PRIVATE METROLOC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(stagekit_test DISCOVERY_TIMEOUT 30)
+
+# Test double of every stage, for the run-folder, Makefile and CLI tests.
+add_executable(fake_stage support/fake_stage.cpp)
+target_link_libraries(fake_stage PRIVATE metroloc_stagekit)
+set_target_properties(fake_stage PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
+
+# One tiny real use of each design-card library, each in its own translation unit: proves the
+# Debian packages are found, linked and work (SPARSE_NORMAL_CHOLESKY needs CHOLMOD, and so on).
+add_executable(toolchain_test
+  toolchain/ceres_test.cpp
+  toolchain/pcl_test.cpp
+  toolchain/opencv_test.cpp
+  toolchain/openvdb_test.cpp
+  toolchain/draco_test.cpp
+  toolchain/geographiclib_test.cpp
+  toolchain/tbb_test.cpp
+  toolchain/rosbag_test.cpp)
+target_link_libraries(toolchain_test PRIVATE
+  Ceres::ceres metroloc::suitesparse metroloc::pcl metroloc::opencv OpenVDB::openvdb metroloc::draco
+  metroloc::geographiclib TBB::tbb metroloc::rosbag Eigen3::Eigen GTest::gtest_main)
+gtest_discover_tests(toolchain_test DISCOVERY_TIMEOUT 30)
+
+# Script-level tests (Makefile reruns, killed stages, exit codes, schemas), in Python's unittest
+# with Debian's python3 and python3-jsonschema.
+set(METROLOC_PY /usr/bin/python3)
+foreach(t test_stage_cli test_run_folder test_makefile test_schemas)
+  add_test(NAME py.${t}
+    COMMAND ${METROLOC_PY} -m unittest -v ${t}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+  set_tests_properties(py.${t} PROPERTIES
+    ENVIRONMENT "METROLOC_BUILD=${CMAKE_BINARY_DIR};METROLOC_SOURCE=${CMAKE_SOURCE_DIR}"
+    TIMEOUT 300)
+endforeach()
