@@ -77,3 +77,6 @@ endif()
 if(METROLOC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
+
+# Embree (ray casting) for the simulator's LiDAR and camera.
+find_package(embree 3.0 REQUIRED)

@@ -11,6 +11,8 @@ PACKAGES=(
   libeigen3-dev libceres-dev libsuitesparse-dev libtbb-dev
   # point clouds, images, volumes, compression, geodesy
   libpcl-dev libopencv-dev libopenvdb-dev libdraco-dev libgeographiclib-dev
+  # ray casting for the simulator (LiDAR returns, camera images)
+  libembree-dev
   # plumbing
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   # ROS1 bags without ROS
