@@ -1,1 +1,3 @@
 # The estimation and mapping core. Knows nothing about files or command lines.
+add_subdirectory(sim)
+add_subdirectory(evaluation)

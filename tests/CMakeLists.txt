@@ -42,3 +42,4 @@ foreach(t test_stage_cli test_run_folder test_makefile test_schemas)
     ENVIRONMENT "METROLOC_BUILD=${CMAKE_BINARY_DIR};METROLOC_SOURCE=${CMAKE_SOURCE_DIR}"
     TIMEOUT 300)
 endforeach()
+add_subdirectory(sim)

@@ -1,0 +1,7 @@
+add_executable(sim_test
+  line_geometry_test.cpp
+  motion_profile_test.cpp
+  vehicle_trajectory_test.cpp
+  imu_model_test.cpp)
+target_link_libraries(sim_test PRIVATE metroloc_sim GTest::gtest_main)
+gtest_discover_tests(sim_test DISCOVERY_TIMEOUT 30)
