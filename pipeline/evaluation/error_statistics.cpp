@@ -1,0 +1,34 @@
+#include "evaluation/error_statistics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace metroloc::evaluation {
+
+ErrorStatistics computeStatistics(const std::vector<double>& errors) {
+  if (errors.empty()) throw std::invalid_argument("error statistics of an empty set");
+  ErrorStatistics s;
+  s.pairs = errors.size();
+  const double n = static_cast<double>(errors.size());
+  double sum = 0.0;
+  for (double e : errors) {
+    sum += e;
+    s.sse += e * e;
+  }
+  s.mean = sum / n;
+  s.rmse = std::sqrt(s.sse / n);
+  double squared_deviations = 0.0;
+  for (double e : errors) squared_deviations += (e - s.mean) * (e - s.mean);
+  s.std = std::sqrt(squared_deviations / n);
+
+  std::vector<double> sorted = errors;
+  std::sort(sorted.begin(), sorted.end());
+  s.min = sorted.front();
+  s.max = sorted.back();
+  const std::size_t mid = sorted.size() / 2;
+  s.median = sorted.size() % 2 == 1 ? sorted[mid] : (sorted[mid - 1] + sorted[mid]) / 2.0;
+  return s;
+}
+
+}  // namespace metroloc::evaluation
