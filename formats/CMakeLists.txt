@@ -1,1 +1,2 @@
 # Readers and writers. Know nothing about estimation.
+add_subdirectory(trajectory)
