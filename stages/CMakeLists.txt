@@ -21,3 +21,4 @@ function(metroloc_stage name)
 endfunction()
 
 metroloc_stage(config config_main.cpp)
+add_subdirectory(evaluate)
