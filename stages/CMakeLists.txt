@@ -22,3 +22,4 @@ endfunction()
 
 metroloc_stage(config config_main.cpp)
 add_subdirectory(evaluate)
+add_subdirectory(simulate)
