@@ -21,6 +21,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # scripts: schema validation, plots
   python3 python3-jsonschema python3-yaml python3-numpy python3-matplotlib
+  # tests: the independent reference for trajectory metrics (rotation angles as evo computes them)
+  python3-scipy
 )
 
 missing=()
