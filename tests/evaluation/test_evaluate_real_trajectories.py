@@ -81,8 +81,8 @@ class RealTrajectories(unittest.TestCase):
         self.assertLessEqual(abs(want - 1.303450), 5e-7 + 1e-12, want)
 
     def test_kitti_00_orb_drift_is_consistent_with_orbslam2s_published_figures(self):
-        # The ORB estimate is ORB-SLAM2 (stereo) on KITTI 00, whose paper (Mur-Artal and Tardos, 2017,
-        # Table II) gives t_rel 0.70 %, r_rel 0.25 deg/100 m and ATE 1.3 m, to two digits.
+        # The ORB estimate appears to be ORB-SLAM2's stereo run on KITTI 00, whose paper (Mur-Artal and
+        # Tardos, 2017, Table II) gives t_rel 0.70 %, r_rel 0.25 deg/100 m and ATE 1.3 m, to two digits.
         out = self.output("kitti_orb_se3")
         self.assertEqual(round(out["kitti_drift"]["translation_percent"], 2), 0.70)
         self.assertEqual(round(100 * out["kitti_drift"]["rotation_deg_per_m"], 2), 0.25)
