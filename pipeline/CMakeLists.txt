@@ -1,3 +1,4 @@
 # The estimation and mapping core. Knows nothing about files or command lines.
 add_subdirectory(sim)
 add_subdirectory(evaluation)
+add_subdirectory(imu)

@@ -4,7 +4,8 @@
 # Sources of the defaults are listed in docs/SIMULATOR.md.
 
 name: "custom"
-# Shortens or lengthens every section and alignment element proportionally (1.0: as written).
+# Shortens or lengthens every section and alignment element proportionally (1.0: as written);
+# the outdoor approach keeps at least 60 m.
 duration_scale: 1.0
 # Geodetic origin of the local ENU frame (WGS 84, ellipsoidal height); the line starts near it.
 origin: {lat_deg: 30.5285, lon_deg: 114.3571, h_m: 25.0}

@@ -122,7 +122,9 @@ Scenario loadScenario(const fs::path& dir, const std::string& nameOrFile, const 
     if (!e.has("kind") || !e.has("length_m")) throw ConfigError(where + ": needs kind and length_m");
     const std::string kind =
         e.str("kind", "", {"outdoor", "shield_tunnel", "box_tunnel", "station", "crossover"});
-    const double len = e.num("length_m", 0) * scale;
+    double len = e.num("length_m", 0) * scale;
+    // duration_scale never shortens the outdoor approach below 60 m: the run needs its RTK start.
+    if (i == 0 && kind == "outdoor") len = std::max(len, std::min(60.0, e.num("length_m", 0)));
     if (!(len > 0)) throw ConfigError(where + ".length_m: must be > 0");
     sc.sections.push_back({kind, s, s + len});
     s += len;

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "geometry/so3.h"
-#include "test_lines.h"
+#include "sim/test_lines.h"
 
 namespace metroloc::sim {
 namespace {

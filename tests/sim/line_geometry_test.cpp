@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "geometry/so3.h"
-#include "test_lines.h"
+#include "sim/test_lines.h"
 
 namespace metroloc::sim {
 namespace {

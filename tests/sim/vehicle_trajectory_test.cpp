@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_lines.h"
+#include "sim/test_lines.h"
 
 namespace metroloc::sim {
 namespace {
