@@ -10,6 +10,17 @@ ingest:
   max_backward_jump_s: 0.001
   # Report a gap when consecutive messages of a sensor are further apart than this many periods.
   gap_factor: 3.0
+  # Report a clock jump when, between consecutive messages, the header stamp steps by more than
+  # this much more or less than the bag record time, seconds.
+  clock_jump_s: 0.5
+  # Warn when a sensor's measured rate differs from its rig rate_hz by more than this fraction.
+  rate_tolerance: 0.1
+  # Warn when header stamps and bag times differ by more than this on average (sensor clock), seconds.
+  stamp_offset_warn_s: 1.0
+  # Warn when a LiDAR point's time lies outside [-this, sweep_s + this] of its frame, seconds.
+  point_time_tolerance_s: 0.01
+  # Events (gaps, duplicates, saturated samples, ...) listed per kind and sensor in report.json.
+  max_listed_events: 20
 
 odometry:
   # lio | vio | fused (the paper's MetroLIO, MetroVIO and MetroLoc columns).

@@ -1,3 +1,5 @@
 # Readers and writers. Know nothing about estimation.
 add_subdirectory(trajectory)
+add_subdirectory(ros)
+add_subdirectory(ingest)
 add_subdirectory(recording)

@@ -22,4 +22,5 @@ endfunction()
 
 metroloc_stage(config config_main.cpp)
 add_subdirectory(evaluate)
+add_subdirectory(ingest)
 add_subdirectory(simulate)
