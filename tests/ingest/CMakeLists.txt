@@ -21,3 +21,17 @@ target_compile_definitions(ingest_test PRIVATE
   METROLOC_INGEST_BIN="$<TARGET_FILE:metroloc-ingest>")
 add_dependencies(ingest_test metroloc-ingest)
 gtest_discover_tests(ingest_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Writes a simulator-like recording for the script test below.
+add_executable(make_sim_bag make_sim_bag.cpp sim_bag.cpp)
+target_link_libraries(make_sim_bag PRIVATE metroloc::rosbag metroloc::opencv)
+target_compile_definitions(make_sim_bag PRIVATE METROLOC_INGEST_BIN="$<TARGET_FILE:metroloc-ingest>")
+set_target_properties(make_sim_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
+
+# report.json, streams.json and manifest.json against their schemas (Debian's python3-jsonschema).
+add_test(NAME py.test_ingest_schemas
+  COMMAND /usr/bin/python3 -m unittest -v test_ingest_schemas
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(py.test_ingest_schemas PROPERTIES
+  ENVIRONMENT "METROLOC_BUILD=${CMAKE_BINARY_DIR};METROLOC_SOURCE=${CMAKE_SOURCE_DIR}"
+  TIMEOUT 300)
