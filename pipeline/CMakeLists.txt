@@ -1,4 +1,5 @@
 # The estimation and mapping core. Knows nothing about files or command lines.
 add_subdirectory(sim)
 add_subdirectory(evaluation)
+add_subdirectory(sim/scene)
 add_subdirectory(imu)

@@ -1,0 +1,42 @@
+#pragma once
+// Counter-based random numbers: every draw is a pure function of (seed, stream, a, b), so results
+// do not depend on the order or the thread in which rays are processed. Streams keep the draws of
+// different effects independent.
+#include <cmath>
+#include <cstdint>
+
+namespace metroloc::sim {
+
+enum class RngStream : std::uint64_t {
+  kLidarRange = 1,
+  kLidarDropout = 2,
+  kLidarIntensity = 3,
+  kCameraNoise = 4,
+  kLiningRing = 5,
+  kFixture = 6,
+  kTexture = 7,
+};
+
+// splitmix64's finaliser: a bijective 64-bit mix.
+inline std::uint64_t mix64(std::uint64_t z) {
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+inline std::uint64_t counterHash(std::uint64_t seed, RngStream stream, std::uint64_t a, std::uint64_t b = 0) {
+  return mix64(mix64(mix64(seed ^ (static_cast<std::uint64_t>(stream) << 56)) ^ a) ^ mix64(b + 0x632BE59BD9B4E019ull));
+}
+
+// Uniform in [0, 1), 53 bits.
+inline double uniform01(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
+
+// A standard normal draw from one hash (Box-Muller on its two 32-bit halves).
+inline double standardNormal(std::uint64_t h) {
+  const double u1 = (static_cast<double>(h >> 32) + 1.0) * 0x1.0p-32;  // (0, 1]
+  const double u2 = static_cast<double>(h & 0xFFFFFFFFull) * 0x1.0p-32;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+}  // namespace metroloc::sim
