@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <algorithm>
 #include <numeric>
 
 #include "sim/scene/camera_model.h"
@@ -48,7 +49,13 @@ CameraConfig smallCamera() {
   c.fx = c.fy = 233.3;
   c.cx = 160;
   c.cy = 90;
+  c.auto_exposure = false;  // fixed exposure: images compare scene light directly
   return c;
+}
+
+double median(std::vector<std::uint8_t> image) {
+  std::nth_element(image.begin(), image.begin() + image.size() / 2, image.end());
+  return image[image.size() / 2];
 }
 
 TEST(CameraRenderer, TunnelIsDarkWithoutHeadLightAndStationIsBright) {
@@ -136,6 +143,41 @@ TEST(CameraRenderer, NoiseIsShotPlusReadNoise) {
     ASSERT_GT(n, 1000);
     EXPECT_NEAR(std::sqrt(sum2 / n), 1.0, 0.1);
   }
+}
+
+TEST(CameraRenderer, AutoExposurePutsTheMedianAtMidGreyWithinItsLimits) {
+  const StraightTrack track(600);
+  SceneSpec spec;
+  spec.sections = {{SectionKind::kShieldTunnel, 200, 600}};
+  SceneWindow scene(spec, track, 1);
+  CameraConfig c = smallCamera();
+  c.auto_exposure = true;
+  const CameraRenderer camera(c);
+  const double mid_grey = 255.0 * std::pow(c.target_fill, 1.0 / c.gamma);
+  for (std::uint64_t seed : {1, 2, 3}) {
+    SCOPED_TRACE(seed);
+    // Daylight on the approach: a short exposure, not blown out.
+    scene.prepare(40, 250);
+    const double s_out = 50 + 20 * seed;
+    const CameraFrame day = camera.renderFrame(scene, cameraOnTrack(track, s_out), {}, 0, seed);
+    EXPECT_LT(day.exposure_s, 0.001);
+    EXPECT_EQ(day.gain, 1.0);
+    EXPECT_NEAR(median(day.image), mid_grey, 20);
+    // In the tunnel with the head light: metered to mid grey again.
+    scene.prepare(290, 500);
+    const double s_in = 300 + 20 * seed;
+    const CameraFrame lit = camera.renderFrame(scene, cameraOnTrack(track, s_in), headLightsAt(track, s_in), 0, seed);
+    EXPECT_GT(lit.exposure_s, 10 * day.exposure_s);
+    EXPECT_NEAR(median(lit.image), mid_grey, 20);
+  }
+  // Without head light and tunnel lamps the camera runs out of exposure and gain: the image stays dark.
+  spec.fixtures.lamp_intensity_cd = 0.0;
+  SceneWindow unlit(spec, track, 1);
+  unlit.prepare(290, 500);
+  const CameraFrame dark = camera.renderFrame(unlit, cameraOnTrack(track, 320), {}, 0, 1);
+  EXPECT_EQ(dark.exposure_s, c.max_exposure_s);
+  EXPECT_EQ(dark.gain, c.max_gain);
+  EXPECT_LT(median(dark.image), mid_grey - 30);
 }
 
 std::vector<std::uint8_t> renderWithThreads(int threads, const TrackGeometry& track) {

@@ -126,6 +126,11 @@ std::string validateCameraConfig(const CameraConfig& c) {
   if (!(c.light_radius_m >= 0)) return bad("light_radius_m", c.light_radius_m, "must be zero or positive");
   if (!(c.max_point_lights >= 0 && c.max_point_lights <= 256)) return bad("max_point_lights", c.max_point_lights, "must be in [0, 256]");
   if (!(c.ambient_up_share >= 0 && c.ambient_up_share <= 0.5)) return bad("ambient_up_share", c.ambient_up_share, "must be in [0, 0.5]");
+  if (!(c.target_fill > 0 && c.target_fill < 1)) return bad("target_fill", c.target_fill, "must be in (0, 1)");
+  if (!(c.min_exposure_s > 0 && c.min_exposure_s <= c.max_exposure_s)) return bad("min_exposure_s", c.min_exposure_s, "must be in (0, max_exposure_s]");
+  if (!(c.max_exposure_s <= 1)) return bad("max_exposure_s", c.max_exposure_s, "must be at most 1");
+  if (!(c.max_gain >= 1)) return bad("max_gain", c.max_gain, "must be at least 1");
+  if (!(c.metering_step_px >= 1 && c.metering_step_px <= 64)) return bad("metering_step_px", c.metering_step_px, "must be in [1, 64]");
   return "";
 }
 
@@ -154,18 +159,37 @@ CameraRenderer::CameraRenderer(const CameraConfig& config) : config_(config) {
     gamma_[i] = static_cast<std::uint8_t>(std::lround(255.0 * std::pow(i / double(kGammaTable - 1), 1.0 / c.gamma)));
 }
 
-std::vector<std::uint8_t> CameraRenderer::render(const SceneWindow& scene, const Eigen::Isometry3d& T_world_camera,
-                                                 const std::vector<SpotLight>& spot_lights, std::uint64_t frame,
-                                                 std::uint64_t seed) const {
+CameraFrame CameraRenderer::renderFrame(const SceneWindow& scene, const Eigen::Isometry3d& T_world_camera,
+                                        const std::vector<SpotLight>& spot_lights, std::uint64_t frame,
+                                        std::uint64_t seed) const {
   const CameraConfig& c = config_;
   const Lighting L = frameLighting(scene, c, T_world_camera.translation(), spot_lights, seed);
   const Eigen::Matrix3f R = T_world_camera.linear().cast<float>();
-  const float to_signal = static_cast<float>(c.exposure_s * c.sensitivity_e_per_cd_m2_s);
+  CameraFrame out;
+  out.exposure_s = c.exposure_s;
+  out.gain = c.gain;
+  if (c.auto_exposure) {
+    // Meter: the median luminance of a sparse grid of pixels, cast one by one.
+    std::vector<float> metered;
+    for (int v = c.metering_step_px / 2; v < c.height; v += c.metering_step_px)
+      for (int u = c.metering_step_px / 2; u < c.width; u += c.metering_step_px) {
+        const Eigen::Vector3f dir = R * directions_[static_cast<std::size_t>(v) * c.width + u];
+        metered.push_back(shade(L, scene.castRay(L.camera, dir, static_cast<float>(c.max_distance_m)), dir));
+      }
+    std::nth_element(metered.begin(), metered.begin() + metered.size() / 2, metered.end());
+    const double median = std::max<double>(metered[metered.size() / 2], 1e-6);
+    // Exposure first, then gain, to put the median at target_fill of the full well.
+    const double product = c.target_fill * c.full_well_e / (median * c.sensitivity_e_per_cd_m2_s);
+    out.exposure_s = std::clamp(product, c.min_exposure_s, c.max_exposure_s);
+    out.gain = std::clamp(product / out.exposure_s, 1.0, c.max_gain);
+  }
+  const float to_signal = static_cast<float>(out.exposure_s * c.sensitivity_e_per_cd_m2_s);
   const float full = static_cast<float>(c.full_well_e), read2 = static_cast<float>(c.read_noise_e * c.read_noise_e);
-  const float to_unit = static_cast<float>(c.gain / c.full_well_e);
+  const float to_unit = static_cast<float>(out.gain / c.full_well_e);
   const std::uint64_t noise_key = counterHash(seed, RngStream::kCameraNoise, frame);
 
-  std::vector<std::uint8_t> image(static_cast<std::size_t>(c.width) * c.height);
+  std::vector<std::uint8_t>& image = out.image;
+  image.resize(static_cast<std::size_t>(c.width) * c.height);
   const int tiles_x = (c.width + kTile - 1) / kTile, tiles_y = (c.height + kTile - 1) / kTile;
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_y), [&](const tbb::blocked_range<int>& rows) {
     Eigen::Vector3d origins[SceneWindow::kPacketSize];
@@ -197,7 +221,7 @@ std::vector<std::uint8_t> CameraRenderer::render(const SceneWindow& scene, const
       }
     }
   });
-  return image;
+  return out;
 }
 
 double CameraRenderer::luminance(const SceneWindow& scene, const Eigen::Isometry3d& T_world_camera,

@@ -23,8 +23,16 @@ struct CameraConfig {
   int height = 540;
   double fx = 700.0, fy = 700.0;      // focal lengths, pixels
   double cx = 480.0, cy = 270.0;      // principal point, pixels
-  double exposure_s = 0.02;
-  double gain = 1.0;                  // analog gain on the collected charge
+  double exposure_s = 0.02;           // fixed exposure (auto_exposure off)
+  double gain = 1.0;                  // fixed analog gain on the collected charge (auto_exposure off)
+  // Auto exposure: each frame is metered on a sparse grid of pixels first, and exposure (then gain)
+  // set so that the median metered pixel collects target_fill of the full well; within limits.
+  bool auto_exposure = true;
+  double target_fill = 0.18;          // mid grey
+  double min_exposure_s = 2e-5;
+  double max_exposure_s = 0.02;       // below the 50 ms frame time at 20 Hz
+  double max_gain = 16.0;             // 24 dB
+  int metering_step_px = 8;           // every 8th pixel in both directions
   double sensitivity_e_per_cd_m2_s = 10000.0;  // electrons per pixel per (cd/m^2 * s)
   double full_well_e = 10000.0;       // saturation charge; gain * full_well is white
   double read_noise_e = 5.0;          // 1-sigma
@@ -55,15 +63,26 @@ struct HeadLightSpec {
 // The head light at T_world_light, shining along that frame's +x axis (the vehicle's forward).
 SpotLight headLight(const Eigen::Isometry3d& T_world_light, const HeadLightSpec& spec);
 
+// An image with the exposure and gain it was taken with.
+struct CameraFrame {
+  std::vector<std::uint8_t> image;  // width * height, row-major
+  double exposure_s = 0.0;
+  double gain = 0.0;
+};
+
 class CameraRenderer {
  public:
   explicit CameraRenderer(const CameraConfig& config);  // throws std::invalid_argument if invalid
   const CameraConfig& config() const { return config_; }
 
   // A width * height row-major 8-bit image. Deterministic in its inputs whatever the threads.
+  CameraFrame renderFrame(const SceneWindow& scene, const Eigen::Isometry3d& T_world_camera,
+                          const std::vector<SpotLight>& spot_lights, std::uint64_t frame_index, std::uint64_t seed) const;
   std::vector<std::uint8_t> render(const SceneWindow& scene, const Eigen::Isometry3d& T_world_camera,
                                    const std::vector<SpotLight>& spot_lights, std::uint64_t frame_index,
-                                   std::uint64_t seed) const;
+                                   std::uint64_t seed) const {
+    return renderFrame(scene, T_world_camera, spot_lights, frame_index, seed).image;
+  }
 
   // The noise-free scene luminance (cd/m^2) seen by pixel (u, v), for tests.
   double luminance(const SceneWindow& scene, const Eigen::Isometry3d& T_world_camera,

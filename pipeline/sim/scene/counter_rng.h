@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "sim/random.h"
+
 namespace metroloc::sim {
 
 enum class RngStream : std::uint64_t {
@@ -17,14 +19,7 @@ enum class RngStream : std::uint64_t {
   kTexture = 7,
 };
 
-// splitmix64's finaliser: a bijective 64-bit mix.
-inline std::uint64_t mix64(std::uint64_t z) {
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
+// mix64 (SplitMix64's finaliser) comes from sim/random.h, shared with the rest of the simulator.
 inline std::uint64_t counterHash(std::uint64_t seed, RngStream stream, std::uint64_t a, std::uint64_t b = 0) {
   return mix64(mix64(mix64(seed ^ (static_cast<std::uint64_t>(stream) << 56)) ^ a) ^ mix64(b + 0x632BE59BD9B4E019ull));
 }
