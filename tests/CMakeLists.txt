@@ -15,6 +15,11 @@ add_executable(fake_stage support/fake_stage.cpp)
 target_link_libraries(fake_stage PRIVATE metroloc_stagekit)
 set_target_properties(fake_stage PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
 
+# End-to-end check of a simulated, ingested run against its truth (used by test_simulate.py).
+add_executable(sim_surface_check support/sim_surface_check.cpp)
+target_link_libraries(sim_surface_check PRIVATE metroloc_simulate)
+set_target_properties(sim_surface_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
+
 # One tiny real use of each design-card library, each in its own translation unit: proves the
 # Debian packages are found, linked and work (SPARSE_NORMAL_CHOLESKY needs CHOLMOD, and so on).
 add_executable(toolchain_test
@@ -34,7 +39,7 @@ gtest_discover_tests(toolchain_test DISCOVERY_TIMEOUT 30)
 # Script-level tests (Makefile reruns, killed stages, exit codes, schemas), in Python's unittest
 # with Debian's python3 and python3-jsonschema.
 set(METROLOC_PY /usr/bin/python3)
-foreach(t test_stage_cli test_run_folder test_makefile test_schemas)
+foreach(t test_stage_cli test_run_folder test_makefile test_schemas test_simulate)
   add_test(NAME py.${t}
     COMMAND ${METROLOC_PY} -m unittest -v ${t}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "sim/recording_simulator.h"
+#include "sim/scene/scene_spec.h"
 #include "simulate/scenario.h"
 
 namespace metroloc::simulate {
@@ -13,5 +14,10 @@ struct SceneSensors {
 };
 
 SceneSensors makeSceneSensors(const Scenario& scenario, const sim::TrackGeometry& track);
+
+// What the scene is built from, so that the true surfaces of a run can be rebuilt exactly from its
+// truth/scenario.yaml and seed (for measuring LiDAR points and maps against them).
+sim::SceneSpec sceneSpecOf(const Scenario& scenario);
+std::uint64_t sceneSeedOf(const Scenario& scenario);
 
 }  // namespace metroloc::simulate

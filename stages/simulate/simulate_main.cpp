@@ -106,8 +106,9 @@ int main(int argc, char** argv) {
     files.finish();
 
     writeText(input.tmpDir() / "rig.yaml", rigToYaml(sc.rig));
-    writeText(truth.tmpDir() / "scenario.yaml", "# The resolved scenario this run was simulated from.\nseed: " +
-                                                    std::to_string(seed) + "\n" + sc.resolvedYaml);
+    writeText(truth.tmpDir() / "scenario.yaml", "# The resolved scenario this run was simulated from, with seed " +
+                                                    std::to_string(seed) + " (truth/summary.json).\n" +
+                                                    sc.resolvedYaml);
     const nlohmann::json origin = {{"lat_deg", sc.lat0_deg}, {"lon_deg", sc.lon0_deg}, {"h_m", sc.h0_m},
                                    {"datum", "WGS84"}, {"height", "ellipsoidal"}, {"frame", "local ENU, x east, y north, z up"}};
     writeText(truth.tmpDir() / "origin.json", origin.dump(2) + "\n");
