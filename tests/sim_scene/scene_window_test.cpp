@@ -11,6 +11,7 @@
 #include "sim/scene/closest_point.h"
 #include "sim/scene/cross_sections.h"
 #include "sim/scene/scene_window.h"
+#include "sim/scene/surface_sampling.h"
 #include "sim/scene/track_frames.h"
 #include "test_scenes.h"
 #include "test_tracks.h"
@@ -224,6 +225,36 @@ TEST(SceneWindow, CrossoverHasTheOtherTrackAndGuardRails) {
   }
   EXPECT_GT(guard_hits, 0.8 * x.guard_rail_length_m / 0.25);
   EXPECT_EQ(far_hits, 0);
+}
+
+TEST(SurfaceSampling, SpreadsPointsOverTheSurfacesByArea) {
+  const CircularTrack track(200, 300, 0.03);
+  const SceneSpec spec = singleSection(SectionKind::kShieldTunnel, 20, 180);
+  SceneWindow scene(spec, track, 4);
+  scene.prepare(60, 90);
+  for (int k : scene.loadedChunks()) {
+    const SceneChunk& chunk = *scene.chunk(k);
+    for (std::uint64_t seed : {1, 2}) {
+      const double density = 20.0;
+      const std::vector<SurfaceSample> samples = sampleSurfaces(chunk, density, seed);
+      const double expected = surfaceArea(chunk) * density;
+      EXPECT_NEAR(static_cast<double>(samples.size()), expected, 4 * std::sqrt(expected));
+      for (std::size_t i = 0; i < samples.size(); i += 97)
+        EXPECT_LT(scene.distanceToSurface(samples[i].point_world, 0.01), 1e-4);
+      // The share of wall samples is the share of wall area.
+      double wall_area = 0;
+      for (std::size_t t = 0; t < chunk.triangles.size(); ++t) {
+        if (chunk.tags[t].label != SurfaceLabel::kWall) continue;
+        const auto& tri = chunk.triangles[t];
+        wall_area += 0.5 * (chunk.vertexWorld(tri[1]) - chunk.vertexWorld(tri[0]))
+                               .cross(chunk.vertexWorld(tri[2]) - chunk.vertexWorld(tri[0]))
+                               .norm();
+      }
+      const double walls = std::count_if(samples.begin(), samples.end(),
+                                         [](const SurfaceSample& s) { return s.tag.label == SurfaceLabel::kWall; });
+      EXPECT_NEAR(walls, wall_area * density, 4 * std::sqrt(wall_area * density));
+    }
+  }
 }
 
 TEST(SceneSpec, ValidationNamesTheField) {

@@ -18,6 +18,7 @@ add_library(metroloc_sim_scene STATIC
   scene_window.cpp
   lidar_model.cpp
   surface_texture.cpp
-  camera_model.cpp)
+  camera_model.cpp
+  surface_sampling.cpp)
 target_include_directories(metroloc_sim_scene PUBLIC ${PROJECT_SOURCE_DIR}/pipeline)
 target_link_libraries(metroloc_sim_scene PUBLIC Eigen3::Eigen PRIVATE embree TBB::tbb)

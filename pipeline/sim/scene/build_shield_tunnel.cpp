@@ -43,10 +43,6 @@ std::vector<RingLine> ringLines(const ShieldTunnelSpec& sh, double r0, double r1
   return lines;
 }
 
-}  // namespace
-
-namespace {
-
 void buildRing(const BuildContext& c, const SceneSection& section, double r0, double r1) {
   const ShieldTunnelSpec& sh = c.spec.shield;
   const FixtureSpec& f = c.spec.fixtures;

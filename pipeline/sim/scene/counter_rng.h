@@ -17,6 +17,7 @@ enum class RngStream : std::uint64_t {
   kLiningRing = 5,
   kFixture = 6,
   kTexture = 7,
+  kSurfaceSample = 8,
 };
 
 // mix64 (SplitMix64's finaliser) comes from sim/random.h, shared with the rest of the simulator.
