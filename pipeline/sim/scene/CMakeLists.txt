@@ -22,3 +22,5 @@ add_library(metroloc_sim_scene STATIC
   surface_sampling.cpp)
 target_include_directories(metroloc_sim_scene PUBLIC ${PROJECT_SOURCE_DIR}/pipeline)
 target_link_libraries(metroloc_sim_scene PUBLIC Eigen3::Eigen PRIVATE embree TBB::tbb)
+# sqrt and friends need not set errno here: lets the shading loops vectorise (results unchanged).
+target_compile_options(metroloc_sim_scene PRIVATE -fno-math-errno)

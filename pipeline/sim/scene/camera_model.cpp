@@ -20,6 +20,8 @@ constexpr int kTile = 4;                  // 4 x 4 pixels are cast as one packet
 constexpr float kMinLightDistance2_m2 = 0.01f;  // no singularity right at a lamp
 constexpr float kSkyProbe_m = 1000.0f;    // open sky: a ray straight up finds nothing this far
 constexpr int kGammaTable = 65536;
+constexpr int kLightLanes = 8;            // point lights are evaluated 8 at a time
+using LightLanes = Eigen::Array<float, kLightLanes, 1>;
 
 // A standard normal approximated by the Irwin-Hall sum of four 16-bit uniforms (|x| < 3.5).
 inline float fastNormal(std::uint64_t h) {
@@ -30,7 +32,10 @@ inline float fastNormal(std::uint64_t h) {
 // Everything about the light of one frame, relative to the camera position.
 struct Lighting {
   Eigen::Vector3d camera;
-  std::vector<float> px, py, pz, pi;  // point lights
+  struct Block {  // kLightLanes point lights
+    LightLanes x, y, z, intensity;
+  };
+  std::vector<Block> blocks;
   struct Spot {
     Eigen::Vector3f position, axis;
     float intensity, cos_inner, cos_outer;
@@ -48,12 +53,19 @@ Lighting frameLighting(const SceneWindow& scene, const CameraConfig& config, con
   const SceneSpec& spec = scene.spec();
   Lighting L;
   L.camera = camera;
-  for (const PointLight& light : scene.lightsNear(camera, config.light_radius_m, config.max_point_lights)) {
-    const Eigen::Vector3f p = (light.position_world - camera).cast<float>();
-    L.px.push_back(p.x());
-    L.py.push_back(p.y());
-    L.pz.push_back(p.z());
-    L.pi.push_back(static_cast<float>(light.intensity_cd));
+  const std::vector<PointLight> lights = scene.lightsNear(camera, config.light_radius_m, config.max_point_lights);
+  for (std::size_t j = 0; j < lights.size(); j += kLightLanes) {
+    Lighting::Block block;
+    for (int k = 0; k < kLightLanes; ++k) {
+      const bool real = j + k < lights.size();  // pad with dark lights far away
+      const Eigen::Vector3f p = real ? Eigen::Vector3f((lights[j + k].position_world - camera).cast<float>())
+                                     : Eigen::Vector3f(1e6f, 0.0f, 0.0f);
+      block.x(k) = p.x();
+      block.y(k) = p.y();
+      block.z(k) = p.z();
+      block.intensity(k) = real ? static_cast<float>(lights[j + k].intensity_cd) : 0.0f;
+    }
+    L.blocks.push_back(block);
   }
   for (const SpotLight& s : spot_lights) {
     L.spots.push_back({(s.position_world - camera).cast<float>(), s.axis_world.normalized().cast<float>(),
@@ -80,13 +92,15 @@ float shade(const Lighting& L, const RayHit& hit, const Eigen::Vector3f& dir) {
   const Eigen::Vector3f q = dir * hit.distance_m;  // hit point relative to the camera
   const Eigen::Vector3f& n = hit.normal_world;
   float E = L.ambient_lux[static_cast<int>(hit.tag.zone)] * (1.0f - L.up_share + L.up_share * n.z());
-  const std::size_t lights = L.px.size();
-  for (std::size_t j = 0; j < lights; ++j) {
-    const float dx = L.px[j] - q.x(), dy = L.py[j] - q.y(), dz = L.pz[j] - q.z();
-    const float d2 = std::max(dx * dx + dy * dy + dz * dz, kMinLightDistance2_m2);
-    const float cosn = (n.x() * dx + n.y() * dy + n.z() * dz) / std::sqrt(d2);
-    E += L.pi[j] * std::max(cosn, 0.0f) / d2;
+  // Point lights, kLightLanes at a time in SIMD lanes (blocks padded with dark lights).
+  LightLanes sum = LightLanes::Zero();
+  for (const Lighting::Block& b : L.blocks) {
+    const LightLanes dx = b.x - q.x(), dy = b.y - q.y(), dz = b.z - q.z();
+    const LightLanes d2 = (dx * dx + dy * dy + dz * dz).max(kMinLightDistance2_m2);
+    const LightLanes dot = (n.x() * dx + n.y() * dy + n.z() * dz).max(0.0f);
+    sum += b.intensity * dot / (d2 * d2.sqrt());
   }
+  E += sum.sum();
   for (const Lighting::Spot& s : L.spots) {
     const Eigen::Vector3f l = s.position - q;
     const float d2 = std::max(l.squaredNorm(), kMinLightDistance2_m2), d = std::sqrt(d2);
