@@ -183,13 +183,22 @@ CameraFrame CameraRenderer::renderFrame(const SceneWindow& scene, const Eigen::I
   out.exposure_s = c.exposure_s;
   out.gain = c.gain;
   if (c.auto_exposure) {
-    // Meter: the median luminance of a sparse grid of pixels, cast one by one.
-    std::vector<float> metered;
+    // Meter: the median luminance of a sparse grid of pixels, cast in packets.
+    std::vector<Eigen::Vector3f> grid;
     for (int v = c.metering_step_px / 2; v < c.height; v += c.metering_step_px)
-      for (int u = c.metering_step_px / 2; u < c.width; u += c.metering_step_px) {
-        const Eigen::Vector3f dir = R * directions_[static_cast<std::size_t>(v) * c.width + u];
-        metered.push_back(shade(L, scene.castRay(L.camera, dir, static_cast<float>(c.max_distance_m)), dir));
-      }
+      for (int u = c.metering_step_px / 2; u < c.width; u += c.metering_step_px)
+        grid.push_back(R * directions_[static_cast<std::size_t>(v) * c.width + u]);
+    std::vector<float> metered(grid.size());
+    tbb::parallel_for(std::size_t(0), (grid.size() + SceneWindow::kPacketSize - 1) / SceneWindow::kPacketSize,
+                      [&](std::size_t p) {
+                        const std::size_t first = p * SceneWindow::kPacketSize;
+                        const int count = static_cast<int>(std::min<std::size_t>(SceneWindow::kPacketSize, grid.size() - first));
+                        Eigen::Vector3d origins[SceneWindow::kPacketSize];
+                        RayHit hits[SceneWindow::kPacketSize];
+                        for (int i = 0; i < count; ++i) origins[i] = L.camera;
+                        scene.castPacket(origins, &grid[first], count, static_cast<float>(c.max_distance_m), hits, false);
+                        for (int i = 0; i < count; ++i) metered[first + i] = shade(L, hits[i], grid[first + i]);
+                      });
     std::nth_element(metered.begin(), metered.begin() + metered.size() / 2, metered.end());
     const double median = std::max<double>(metered[metered.size() / 2], 1e-6);
     // Exposure first, then gain, to put the median at target_fill of the full well.
