@@ -51,12 +51,22 @@ RecordingCounts simulateRecording(const VehicleTrajectory& traj, const EarthMode
     collect(su.imu.rate_hz, nImu, Kind::Imu);
     collect(su.wheel.rate_hz, nWheel, Kind::Wheel);
     collect(su.gnss.rate_hz, nGnss, Kind::Gnss);
-    collect(su.lidar_rate_hz, nLidar, Kind::Lidar);
-    collect(su.camera_rate_hz, nCam, Kind::Camera);
+    if (c1 > su.window_start_s && c0 < su.window_end_s) {
+      collect(su.lidar_rate_hz, nLidar, Kind::Lidar);
+      collect(su.camera_rate_hz, nCam, Kind::Camera);
+      events.erase(std::remove_if(events.begin(), events.end(),
+                                  [&](const Event& e) {
+                                    return (e.kind == Kind::Lidar || e.kind == Kind::Camera) &&
+                                           (e.t < su.window_start_s || e.t >= su.window_end_s);
+                                  }),
+                   events.end());
+    }
     std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) {
       return a.t < b.t || (a.t == b.t && static_cast<int>(a.kind) < static_cast<int>(b.kind));
     });
-    if (lidar || camera) {  // the scene ahead of the vehicle for this stretch, and a little behind
+    const bool sensing = std::any_of(events.begin(), events.end(),
+                                     [](const Event& e) { return e.kind == Kind::Lidar || e.kind == Kind::Camera; });
+    if (sensing && (lidar || camera)) {  // the scene ahead of the vehicle for this stretch, and a little behind
       const double s0 = traj.at(c0).chainage_m - 20.0;
       const double s1 = traj.at(std::min(c1, T)).chainage_m + (lidar ? lidar->max_range_m() : 150.0) + 20.0;
       if (lidar) lidar->prepare(s0, s1);

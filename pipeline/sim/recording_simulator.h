@@ -77,6 +77,10 @@ struct RecordingSetup {
   bool wheel_enabled = true;
   WheelSpec wheel;
   std::uint64_t seed = 1;
+  // Only LiDAR frames and images that start in [window_start_s, window_end_s) of trajectory time are
+  // made (the rest of the run is still simulated: the IMU's bias processes run from the start).
+  double window_start_s = 0.0;
+  double window_end_s = 1e18;
 };
 
 struct RecordingCounts {

@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
   std::string scenarioName;
   std::uint64_t seed = 1;
   bool list = false;
+  std::vector<double> window;
   app.add_option("--scenario", scenarioName, "Preset name (see --list) or a scenario .yaml file");
   app.add_option("--out,--run", o.run, "Run folder to write (input/ and truth/ are replaced)");
   app.add_option("--seed", seed, "Random seed: same scenario and seed give a byte-identical bag");
@@ -66,6 +67,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.add_flag("--quiet", o.quiet, "Only warnings and errors; no progress lines");
   app.add_flag("--list", list, "List the presets and exit");
+  app.add_option("--window", window, "Only make LiDAR frames and images between these two times (s since the start): "
+                                     "for pictures and debugging; everything else is complete")
+      ->expected(2);
   app.set_version_flag("--version", std::string("metroloc-simulate ") + toolVersion() + " (git " + gitRevision() + ")");
   app.footer("Scenarios: config/scenarios/ (defaults.yaml lists every key). Writes RUN/input/recording.bag, "
              "RUN/input/rig.yaml, RUN/truth/. Exit: 0 ok, 1 failure, 2 usage or scenario error");
@@ -78,7 +82,12 @@ int main(int argc, char** argv) {
     }
     if (scenarioName.empty()) throw ConfigError("--scenario is required (one of the presets from --list, or a .yaml)");
     if (o.run.empty()) throw ConfigError("--out is required");
-    const simulate::Scenario sc = simulate::loadScenario(dir, scenarioName, o.sets, seed);
+    simulate::Scenario sc = simulate::loadScenario(dir, scenarioName, o.sets, seed);
+    if (!window.empty()) {
+      if (!(window[1] > window[0])) throw ConfigError("--window: the end must come after the start");
+      sc.recording.window_start_s = window[0];
+      sc.recording.window_end_s = window[1];
+    }
 
     const sim::LineGeometry line(sc.line);
     const sim::MotionProfile motion(sc.motion, sc.length_m);
