@@ -214,7 +214,7 @@ void Ingester::warnAbout(const std::string& sensor, const StreamCheck& c) {
   flag("out_of_order", c.outOfOrder(), "out-of-order stamps (messages dropped)");
   flag("clock_jumps", c.clockJumps(), "clock jumps (header stamp and bag time stepped apart by more than " +
                                           fmt("%g", config_.clock_jump_s) + " s)");
-  const double nominal = c.report()["nominal_rate_hz"].get<double>();
+  const double nominal = c.nominalRate_hz();
   if (c.kept() >= 2 && std::abs(c.rate_hz() / nominal - 1.0) > config_.rate_tolerance) {
     flags_.push_back(sensor + ".rate");
     warnings_.push_back(sensor + ": " + fmt("measured rate %.3f Hz, the rig says %g Hz", c.rate_hz(), nominal));

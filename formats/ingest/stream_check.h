@@ -33,6 +33,7 @@ class StreamCheck {
   std::uint64_t duplicates() const { return duplicates_.count; }
   std::uint64_t outOfOrder() const { return outOfOrder_.count; }
   std::uint64_t clockJumps() const { return clockJumps_.count; }
+  double nominalRate_hz() const { return rate_hz_; }
   double firstTime_s() const { return first_s_; }
   double lastTime_s() const { return last_s_; }
   // Kept messages per second over the kept span; 0 with fewer than two.

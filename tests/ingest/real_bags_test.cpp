@@ -83,11 +83,15 @@ TEST_F(RealBags, CountsAndStampsMatchExpected) {
 // The first stored point of each frame is the first return of the unorganized layouts.
 TEST_F(RealBags, FirstPointsAndTheirTimesMatchExpected) {
   for (const char* name : kLayouts) {
-    if (std::string(name) == "ouster_ros") continue;  // organized and destaggered: compared below
     SCOPED_TRACE(name);
     const IngestReader in = reader(name);
     for (std::size_t f = 0; f < 3; ++f) {
       const json& scan = expected_["scans"][f];
+      const double start = in.lidarFrames()[f].t_start_s;
+      // The first and last columns' times bound the frame's point times.
+      EXPECT_NEAR(in.lidarFrames()[f].t_point_max_s, scan["last_col_ts_ns"].get<double>() * 1e-9 - start, 2e-8);
+      EXPECT_NEAR(in.lidarFrames()[f].t_point_min_s, scan["stamp_ns"].get<double>() * 1e-9 - start, 2e-9);
+      if (std::string(name) == "ouster_ros") continue;  // organized and destaggered: its points are compared below
       const json& p = scan["first_unorganized_point"];
       const LidarPoint& q = in.lidarPoints(f)[0];
       EXPECT_EQ(q.x_m, p["xyz"][0].get<float>());
@@ -95,11 +99,7 @@ TEST_F(RealBags, FirstPointsAndTheirTimesMatchExpected) {
       EXPECT_EQ(q.z_m, p["xyz"][2].get<float>());
       EXPECT_EQ(q.intensity, p["refl"].get<float>());
       // Point time relative to the frame start (the header stamp, truncated to us by hesai_lidar).
-      const double start = in.lidarFrames()[f].t_start_s;
       EXPECT_NEAR(q.t_s, p["ts"].get<double>() * 1e-9 - start, 2e-9);
-      // The last column's time is the latest point time of the frame.
-      EXPECT_NEAR(in.lidarFrames()[f].t_point_max_s, scan["last_col_ts_ns"].get<double>() * 1e-9 - start, 2e-8);
-      EXPECT_NEAR(in.lidarFrames()[f].t_point_min_s, scan["stamp_ns"].get<double>() * 1e-9 - start, 2e-9);
     }
   }
 }
@@ -126,28 +126,30 @@ TEST_F(RealBags, ImuValuesAndStampsMatchExpectedInSiUnits) {
 // unorganized ones, the same set (with reflectivity as intensity) from organized ouster-ros.
 TEST_F(RealBags, EveryLayoutYieldsTheSameReturns) {
   const IngestReader ref = reader("velodyne_pointcloud");
-  using Key = std::tuple<float, float, float, float>;
+  using Key = std::tuple<float, float, float, float>;  // x, y, z, intensity
   for (const char* name : kLayouts) {
     SCOPED_TRACE(name);
     const IngestReader in = reader(name);
     for (std::size_t f = 0; f < 3; ++f) {
       const auto a = ref.lidarPoints(f), b = in.lidarPoints(f);
       ASSERT_EQ(a.size(), b.size());
-      std::vector<Key> ka, kb;
-      for (const auto& p : a) ka.emplace_back(p.x_m, p.y_m, p.z_m, p.intensity);
-      for (const auto& p : b) kb.emplace_back(p.x_m, p.y_m, p.z_m, p.intensity);
-      if (std::string(name) == "ouster_ros") {
+      std::vector<std::pair<Key, float>> ka, kb;  // with the point's time
+      for (const auto& p : a) ka.push_back({{p.x_m, p.y_m, p.z_m, p.intensity}, p.t_s});
+      for (const auto& p : b) kb.push_back({{p.x_m, p.y_m, p.z_m, p.intensity}, p.t_s});
+      if (std::string(name) == "ouster_ros") {  // another order: match the points first
         std::sort(ka.begin(), ka.end());
         std::sort(kb.begin(), kb.end());
       }
-      ASSERT_TRUE(ka == kb);
-      // Point times agree to float precision, relative to each layout's own frame start.
-      if (std::string(name) != "ouster_ros") {
-        const double shift = in.lidarFrames()[f].t_start_s - ref.lidarFrames()[f].t_start_s;
-        double worst = 0.0;
-        for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs((b[k].t_s + shift) - a[k].t_s));
-        EXPECT_LT(worst, 1e-8);
+      // The same points; their times agree to float precision, relative to each layout's own frame start.
+      const double shift = in.lidarFrames()[f].t_start_s - ref.lidarFrames()[f].t_start_s;
+      std::size_t differentPoints = 0;
+      double worstTime = 0.0;
+      for (std::size_t k = 0; k < ka.size(); ++k) {
+        differentPoints += ka[k].first != kb[k].first;
+        worstTime = std::max(worstTime, std::abs((kb[k].second + shift) - ka[k].second));
       }
+      EXPECT_EQ(differentPoints, 0u);
+      EXPECT_LT(worstTime, 1e-8);
     }
   }
 }
