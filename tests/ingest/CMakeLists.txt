@@ -35,3 +35,11 @@ add_test(NAME py.test_ingest_schemas
 set_tests_properties(py.test_ingest_schemas PROPERTIES
   ENVIRONMENT "METROLOC_BUILD=${CMAKE_BINARY_DIR};METROLOC_SOURCE=${CMAKE_SOURCE_DIR}"
   TIMEOUT 300)
+
+# A short simulated run through metroloc-simulate and metroloc-ingest.
+add_test(NAME py.test_simulate_ingest
+  COMMAND /usr/bin/python3 -m unittest -v test_simulate_ingest
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(py.test_simulate_ingest PROPERTIES
+  ENVIRONMENT "METROLOC_BUILD=${CMAKE_BINARY_DIR};METROLOC_SOURCE=${CMAKE_SOURCE_DIR}"
+  TIMEOUT 600)
