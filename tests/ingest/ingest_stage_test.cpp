@@ -60,9 +60,23 @@ namespace {
 
 json readJson(const fs::path& p) { return json::parse(readText(p)); }
 
+// Every run folder a test made, removed when the test program ends (failed cases keep theirs
+// until then, for a look).
+std::vector<fs::path>& madeRuns() {
+  static std::vector<fs::path> runs;
+  return runs;
+}
+struct RemoveRuns : ::testing::Environment {
+  void TearDown() override {
+    for (const auto& d : madeRuns()) fs::remove_all(d);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kRemoveRuns = ::testing::AddGlobalTestEnvironment(new RemoveRuns);
+
 fs::path newRun(const std::string& name) {
   const fs::path run = makeTempDir(name) / "run";
   fs::create_directories(run / "input");
+  madeRuns().push_back(run.parent_path());
   return run;
 }
 
