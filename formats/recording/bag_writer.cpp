@@ -99,29 +99,36 @@ void BagWriter::writePointCloud(const std::string& topic, const std::string& fra
   ++messages_;
 }
 
-void BagWriter::writeGrayImage(const std::string& topic, const std::string& frame, double stamp, double record,
-                               int width, int height, const std::vector<std::uint8_t>& pixels, bool jpeg,
-                               int quality) {
+std::vector<std::uint8_t> encodeGrayJpeg(int width, int height, const std::vector<std::uint8_t>& pixels, int quality) {
   if (static_cast<int>(pixels.size()) != width * height) throw std::invalid_argument("image size mismatch");
-  if (jpeg) {
-    sensor_msgs::CompressedImage m;
-    header(m, frame, stamp, impl_->seq++);
-    m.format = "mono8; jpeg compressed mono8";
-    const cv::Mat img(height, width, CV_8UC1, const_cast<std::uint8_t*>(pixels.data()));
-    if (!cv::imencode(".jpg", img, m.data, {cv::IMWRITE_JPEG_QUALITY, quality}))
-      throw std::runtime_error("JPEG encoding failed");
-    impl_->bag.write(topic, rosTime(record), m);
-  } else {
-    sensor_msgs::Image m;
-    header(m, frame, stamp, impl_->seq++);
-    m.height = height;
-    m.width = width;
-    m.encoding = "mono8";
-    m.is_bigendian = false;
-    m.step = width;
-    m.data = pixels;
-    impl_->bag.write(topic, rosTime(record), m);
-  }
+  const cv::Mat img(height, width, CV_8UC1, const_cast<std::uint8_t*>(pixels.data()));
+  std::vector<std::uint8_t> out;
+  if (!cv::imencode(".jpg", img, out, {cv::IMWRITE_JPEG_QUALITY, quality})) throw std::runtime_error("JPEG encoding failed");
+  return out;
+}
+
+void BagWriter::writeJpegImage(const std::string& topic, const std::string& frame, double stamp, double record,
+                               const std::vector<std::uint8_t>& jpeg) {
+  sensor_msgs::CompressedImage m;
+  header(m, frame, stamp, impl_->seq++);
+  m.format = "mono8; jpeg compressed mono8";
+  m.data = jpeg;
+  impl_->bag.write(topic, rosTime(record), m);
+  ++messages_;
+}
+
+void BagWriter::writeMonoImage(const std::string& topic, const std::string& frame, double stamp, double record,
+                               int width, int height, const std::vector<std::uint8_t>& pixels) {
+  if (static_cast<int>(pixels.size()) != width * height) throw std::invalid_argument("image size mismatch");
+  sensor_msgs::Image m;
+  header(m, frame, stamp, impl_->seq++);
+  m.height = height;
+  m.width = width;
+  m.encoding = "mono8";
+  m.is_bigendian = false;
+  m.step = width;
+  m.data = pixels;
+  impl_->bag.write(topic, rosTime(record), m);
   ++messages_;
 }
 

@@ -14,6 +14,9 @@ struct LidarPointRecord {
   float x, y, z, intensity, time_s;  // LiDAR frame, metres; time since the header stamp
 };
 
+// JPEG bytes of an 8-bit grey image (thread-safe).
+std::vector<std::uint8_t> encodeGrayJpeg(int width, int height, const std::vector<std::uint8_t>& pixels, int quality);
+
 class BagWriter {
  public:
   explicit BagWriter(const std::filesystem::path& file);
@@ -28,9 +31,11 @@ class BagWriter {
   // sensor_msgs/PointCloud2 with FLOAT32 fields x, y, z, intensity, time (relative seconds), unorganized.
   void writePointCloud(const std::string& topic, const std::string& frame, double stamp_s, double record_s,
                        const std::vector<LidarPointRecord>& points);
-  // sensor_msgs/CompressedImage ("jpeg") from an 8-bit grey image, or sensor_msgs/Image mono8.
-  void writeGrayImage(const std::string& topic, const std::string& frame, double stamp_s, double record_s, int width,
-                      int height, const std::vector<std::uint8_t>& pixels, bool jpeg, int jpeg_quality);
+  // sensor_msgs/CompressedImage with JPEG bytes (from encodeGrayJpeg), or sensor_msgs/Image mono8.
+  void writeJpegImage(const std::string& topic, const std::string& frame, double stamp_s, double record_s,
+                      const std::vector<std::uint8_t>& jpeg);
+  void writeMonoImage(const std::string& topic, const std::string& frame, double stamp_s, double record_s, int width,
+                      int height, const std::vector<std::uint8_t>& pixels);
   void writeNavSatFix(const std::string& topic, const std::string& frame, double stamp_s, double record_s,
                       double lat_deg, double lon_deg, double h_m, const std::array<double, 3>& sigma_enu_m);
   // geometry_msgs/TwistStamped with twist.linear.x the speed.

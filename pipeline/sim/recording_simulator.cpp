@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <tbb/parallel_for.h>
+
 namespace metroloc::sim {
 namespace {
 
@@ -72,7 +74,21 @@ RecordingCounts simulateRecording(const VehicleTrajectory& traj, const EarthMode
       if (lidar) lidar->prepare(s0, s1);
       if (camera) camera->prepare(s0, s1);
     }
-    for (const Event& e : events) {
+    // The LiDAR frames and images of this stretch, all at once (each is parallel inside too).
+    std::vector<std::vector<SimLidarPoint>> scans(events.size());
+    std::vector<std::vector<std::uint8_t>> images(events.size());
+    tbb::parallel_for(std::size_t(0), events.size(), [&](std::size_t i) {
+      const Event& e = events[i];
+      if (e.kind == Kind::Lidar) {
+        scans[i] = lidar->scan(e.index, e.t, lidarPose);
+      } else if (e.kind == Kind::Camera) {
+        const BodyState b = traj.at(e.t);  // exposure at e.t; the stamp carries the offset
+        images[i] = sink.encodeImage(camera->render(e.index, e.t, b.chainage_m, b.T_world_imu() * su.T_imu_camera,
+                                                    b.T_world_imu() * su.T_imu_headlight));
+      }
+    });
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      const Event& e = events[i];
       switch (e.kind) {
         case Kind::Imu: {
           BodyState b = traj.at(e.t);
@@ -100,18 +116,16 @@ RecordingCounts simulateRecording(const VehicleTrajectory& traj, const EarthMode
           break;
         }
         case Kind::Lidar: {
-          const auto pts = lidar->scan(e.index, e.t, lidarPose);
-          sink.lidar(e.index, e.t + t0, pts);
+          sink.lidar(e.index, e.t + t0, scans[i]);
           ++counts.lidar_frames;
-          counts.lidar_points += pts.size();
+          counts.lidar_points += scans[i].size();
+          std::vector<SimLidarPoint>().swap(scans[i]);
           break;
         }
         case Kind::Camera: {
-          const BodyState b = traj.at(e.t);  // exposure at e.t; the stamp carries the offset
-          const auto px = camera->render(e.index, e.t, b.chainage_m, b.T_world_imu() * su.T_imu_camera,
-                                         b.T_world_imu() * su.T_imu_headlight);
-          sink.image(e.index, e.t + t0 - su.camera_time_offset_s, px);
+          sink.image(e.index, e.t + t0 - su.camera_time_offset_s, images[i]);
           ++counts.images;
+          std::vector<std::uint8_t>().swap(images[i]);
           break;
         }
       }

@@ -31,7 +31,8 @@ class LidarSource {
   virtual ~LidarSource() = default;
   // Makes the scene ready for sensing from chainages in [s_min, s_max].
   virtual void prepare(double s_min_m, double s_max_m) = 0;
-  // One frame starting at t0_s, ray by ray from T_world_lidar at each ray's time.
+  // One frame starting at t0_s, ray by ray from T_world_lidar at each ray's time. Called for several
+  // frames at once from different threads (between two prepare() calls).
   virtual std::vector<SimLidarPoint> scan(std::uint64_t frame, double t0_s, const PoseAtTime& T_world_lidar) = 0;
   virtual double sweep_s() const = 0;
   virtual double max_range_m() const = 0;
@@ -41,7 +42,7 @@ class CameraSource {
  public:
   virtual ~CameraSource() = default;
   virtual void prepare(double s_min_m, double s_max_m) = 0;
-  // An 8-bit grey image, width * height, row-major.
+  // An 8-bit grey image, width * height, row-major. Called for several images at once.
   virtual std::vector<std::uint8_t> render(std::uint64_t frame, double t_s, double chainage_m,
                                            const Eigen::Isometry3d& T_world_camera,
                                            const Eigen::Isometry3d& T_world_headlight) = 0;
@@ -49,14 +50,16 @@ class CameraSource {
   virtual int height() const = 0;
 };
 
-// Receives the messages in the order of their stamps.
+// Receives the messages in the order of their stamps (from one thread).
 class RecordingSink {
  public:
   virtual ~RecordingSink() = default;
   virtual void imu(const ImuSample& sample) = 0;
   virtual void truth(const BodyState& state, const Eigen::Vector3d& gyro_bias, const Eigen::Vector3d& accel_bias) = 0;
   virtual void lidar(std::uint64_t frame, double t0_s, const std::vector<SimLidarPoint>& points) = 0;
-  virtual void image(std::uint64_t frame, double stamp_s, const std::vector<std::uint8_t>& pixels) = 0;
+  // Turns an image into the bytes image() gets (e.g. JPEG). Called from several threads at once.
+  virtual std::vector<std::uint8_t> encodeImage(const std::vector<std::uint8_t>& pixels) const { return pixels; }
+  virtual void image(std::uint64_t frame, double stamp_s, const std::vector<std::uint8_t>& encoded) = 0;
   virtual void gnss(const GnssFix& fix) = 0;
   virtual void wheel(double t_s, double speed_mps) = 0;
 };

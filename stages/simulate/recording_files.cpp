@@ -59,9 +59,17 @@ void RecordingFiles::lidar(std::uint64_t, double t0, const std::vector<sim::SimL
   std::fwrite(labels.data(), 1, labels.size(), labels_);
 }
 
-void RecordingFiles::image(std::uint64_t, double stamp, const std::vector<std::uint8_t>& px) {
-  bag_.writeGrayImage(sc_.rig.camera->topic, "camera", stamp, stamp + kCameraLatency, sc_.camera.width,
-                      sc_.camera.height, px, sc_.camera.jpeg, sc_.camera.jpeg_quality);
+std::vector<std::uint8_t> RecordingFiles::encodeImage(const std::vector<std::uint8_t>& px) const {
+  if (!sc_.camera.jpeg) return px;
+  return formats::encodeGrayJpeg(sc_.camera.width, sc_.camera.height, px, sc_.camera.jpeg_quality);
+}
+
+void RecordingFiles::image(std::uint64_t, double stamp, const std::vector<std::uint8_t>& bytes) {
+  if (sc_.camera.jpeg)
+    bag_.writeJpegImage(sc_.rig.camera->topic, "camera", stamp, stamp + kCameraLatency, bytes);
+  else
+    bag_.writeMonoImage(sc_.rig.camera->topic, "camera", stamp, stamp + kCameraLatency, sc_.camera.width,
+                        sc_.camera.height, bytes);
 }
 
 void RecordingFiles::gnss(const sim::GnssFix& f) {

@@ -20,7 +20,8 @@ class RecordingFiles : public sim::RecordingSink {
   void imu(const sim::ImuSample& s) override;
   void truth(const sim::BodyState& b, const Eigen::Vector3d& bg, const Eigen::Vector3d& ba) override;
   void lidar(std::uint64_t frame, double t0_s, const std::vector<sim::SimLidarPoint>& points) override;
-  void image(std::uint64_t frame, double stamp_s, const std::vector<std::uint8_t>& pixels) override;
+  std::vector<std::uint8_t> encodeImage(const std::vector<std::uint8_t>& pixels) const override;
+  void image(std::uint64_t frame, double stamp_s, const std::vector<std::uint8_t>& encoded) override;
   void gnss(const sim::GnssFix& fix) override;
   void wheel(double t_s, double speed_mps) override;
 
