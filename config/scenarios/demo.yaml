@@ -20,3 +20,10 @@ sections:
   - {kind: shield_tunnel, length_m: 30.0}
 vehicle:
   station_dwell_s: 10.0
+# A lighter recording than the sensors' defaults (about 0.5 GB instead of 1.6 GB), so that the demo
+# runs in minutes: fewer LiDAR points per frame and a smaller image, the same noise and scene.
+lidar:
+  points_per_frame: 30000
+camera:
+  width: 640
+  height: 360
