@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <map>
 #include <memory>
 
 #include "sim/scene/cross_sections.h"
@@ -215,6 +216,33 @@ TEST(LidarModel, PointsTakenOverTheSweepUndistortWithTheirOwnPoses) {
     EXPECT_LT(worst_own, 1e-3);
     EXPECT_GT(worst_start, 0.3);  // with one pose for the whole frame the points leave the surfaces
   }
+}
+
+TEST(LidarModel, SampledSweepPosesMatchPerRayPoses) {
+  const CircularTrack track(400, 300, 0.03);
+  SceneWindow scene(singleSection(SectionKind::kShieldTunnel, 50, 350), track, 8);
+  scene.prepare(150, 300);
+  const SensorPoseAt pose = [&](double t) {
+    Eigen::Isometry3d T = sensorOnTrack(track, 160 + 20 * t);
+    T.rotate(Eigen::AngleAxisd(0.05 * std::sin(2 * M_PI * 3.0 * t), Eigen::Vector3d::UnitX()));
+    return T;
+  };
+  LidarConfig exact = testConfig(0.02);
+  exact.pose_samples_per_sweep = 0;
+  const std::vector<LidarPoint> a = LidarModel(exact).scan(scene, pose, 0.0, 1, 1);
+  const std::vector<LidarPoint> b = LidarModel(testConfig(0.02)).scan(scene, pose, 0.0, 1, 1);
+  std::map<float, const LidarPoint*> by_time;
+  for (const LidarPoint& p : a) by_time[p.time_s] = &p;
+  std::size_t matched = 0;
+  double worst = 0;
+  for (const LidarPoint& p : b) {
+    const auto it = by_time.find(p.time_s);
+    if (it == by_time.end()) continue;
+    ++matched;
+    worst = std::max(worst, (Eigen::Vector3d(p.x, p.y, p.z) - Eigen::Vector3d(it->second->x, it->second->y, it->second->z)).norm());
+  }
+  EXPECT_GT(matched, 0.999 * a.size());
+  EXPECT_LT(worst, 1e-4);
 }
 
 TEST(LidarModel, IntensityFollowsReflectivityAndIncidence) {

@@ -10,9 +10,8 @@
 namespace metroloc::sim {
 
 enum class RngStream : std::uint64_t {
-  kLidarRange = 1,
+  kLidarNoise = 1,  // range and intensity noise (a pair of normals)
   kLidarDropout = 2,
-  kLidarIntensity = 3,
   kCameraNoise = 4,
   kLiningRing = 5,
   kFixture = 6,
@@ -28,11 +27,13 @@ inline std::uint64_t counterHash(std::uint64_t seed, RngStream stream, std::uint
 // Uniform in [0, 1), 53 bits.
 inline double uniform01(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
 
-// A standard normal draw from one hash (Box-Muller on its two 32-bit halves).
-inline double standardNormal(std::uint64_t h) {
+// Two independent standard normal draws from one hash (both halves of Box-Muller).
+inline void standardNormalPair(std::uint64_t h, double& a, double& b) {
   const double u1 = (static_cast<double>(h >> 32) + 1.0) * 0x1.0p-32;  // (0, 1]
   const double u2 = static_cast<double>(h & 0xFFFFFFFFull) * 0x1.0p-32;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  a = r * std::cos(2.0 * M_PI * u2);
+  b = r * std::sin(2.0 * M_PI * u2);
 }
 
 }  // namespace metroloc::sim

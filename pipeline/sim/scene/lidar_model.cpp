@@ -16,6 +16,38 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kReferenceReflectivity = 0.1;  // of range_at_10pct_m
 constexpr std::size_t kPacketsPerTask = 32;
+
+// The poses of one sweep: the caller's function for every ray, or poses sampled evenly over the
+// sweep and interpolated (linear in position, spherical in rotation).
+class SweepPoses {
+ public:
+  SweepPoses(const SensorPoseAt& pose, double t0_s, double sweep_s, int samples)
+      : pose_(pose), t0_(t0_s), sweep_(sweep_s), samples_(samples) {
+    for (int i = 0; i <= samples_; ++i) {
+      const Eigen::Isometry3d T = pose_(t0_ + sweep_ * i / samples_);
+      positions_.push_back(T.translation());
+      rotations_.emplace_back(T.linear());
+    }
+  }
+  Eigen::Isometry3d at(double t_s) const {  // t_s since the sweep start
+    if (samples_ == 0) return pose_(t0_ + t_s);
+    const double x = t_s / sweep_ * samples_;
+    const int i = std::clamp(static_cast<int>(x), 0, samples_ - 1);
+    const double a = x - i;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = rotations_[i].slerp(a, rotations_[i + 1]).toRotationMatrix();
+    T.translation() = positions_[i] + a * (positions_[i + 1] - positions_[i]);
+    return T;
+  }
+
+ private:
+  const SensorPoseAt& pose_;
+  double t0_, sweep_;
+  int samples_;
+  std::vector<Eigen::Vector3d> positions_;
+  std::vector<Eigen::Quaterniond> rotations_;
+};
+
 }  // namespace
 
 std::string validateLidarConfig(const LidarConfig& c) {
@@ -35,6 +67,7 @@ std::string validateLidarConfig(const LidarConfig& c) {
   if (!(c.max_incidence_deg > 0 && c.max_incidence_deg <= 90)) return bad("max_incidence_deg", c.max_incidence_deg, "must be in (0, 90]");
   if (!(c.range_at_10pct_m > 0)) return bad("range_at_10pct_m", c.range_at_10pct_m, "must be positive");
   if (!(c.intensity_noise >= 0)) return bad("intensity_noise", c.intensity_noise, "must be zero or positive");
+  if (!(c.pose_samples_per_sweep >= 0 && c.pose_samples_per_sweep <= 100000)) return bad("pose_samples_per_sweep", c.pose_samples_per_sweep, "must be in [0, 100000]");
   return "";
 }
 
@@ -63,6 +96,7 @@ std::vector<LidarPoint> LidarModel::scan(const SceneWindow& scene, const SensorP
   const double r10 = config_.range_at_10pct_m;
   std::vector<LidarPoint> all(n);
   std::vector<char> kept(n, 0);
+  const SweepPoses poses(T_world_lidar, t0_s, config_.sweep_s, config_.pose_samples_per_sweep);
 
   tbb::parallel_for(tbb::blocked_range<int>(0, packets, kPacketsPerTask), [&](const tbb::blocked_range<int>& range) {
     Eigen::Vector3d origins[SceneWindow::kPacketSize];
@@ -72,7 +106,7 @@ std::vector<LidarPoint> LidarModel::scan(const SceneWindow& scene, const SensorP
       const int first = p * SceneWindow::kPacketSize;
       const int count = std::min(SceneWindow::kPacketSize, n - first);
       for (int i = 0; i < count; ++i) {
-        const Eigen::Isometry3d T = T_world_lidar(t0_s + rayTime_s(first + i));
+        const Eigen::Isometry3d T = poses.at(rayTime_s(first + i));
         origins[i] = T.translation();
         dirs[i] = (T.linear() * directions_[first + i].cast<double>()).normalized().cast<float>();
       }
@@ -87,10 +121,11 @@ std::vector<LidarPoint> LidarModel::scan(const SceneWindow& scene, const SensorP
         const double rho = materialProperties(hit.tag.material).lidar_reflectivity;
         if (rho * cos_inc / kReferenceReflectivity * (r10 / r) * (r10 / r) < 1.0) continue;
         if (uniform01(counterHash(seed, RngStream::kLidarDropout, frame, k)) < config_.dropout_probability) continue;
-        const double measured = r + config_.range_noise_m * standardNormal(counterHash(seed, RngStream::kLidarRange, frame, k));
+        double range_noise, intensity_noise;
+        standardNormalPair(counterHash(seed, RngStream::kLidarNoise, frame, k), range_noise, intensity_noise);
+        const double measured = r + config_.range_noise_m * range_noise;
         if (measured < config_.min_range_m || measured > config_.max_range_m) continue;
-        const double intensity = 255.0 * std::min(1.0, rho * cos_inc) +
-                                 config_.intensity_noise * standardNormal(counterHash(seed, RngStream::kLidarIntensity, frame, k));
+        const double intensity = 255.0 * std::min(1.0, rho * cos_inc) + config_.intensity_noise * intensity_noise;
         const Eigen::Vector3f xyz = (directions_[k].cast<double>() * measured).cast<float>();
         all[k] = LidarPoint{xyz.x(), xyz.y(), xyz.z(), static_cast<float>(std::clamp(intensity, 0.0, 255.0)),
                             static_cast<float>(rayTime_s(k)), static_cast<float>(r),

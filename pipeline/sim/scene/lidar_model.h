@@ -30,6 +30,11 @@ struct LidarConfig {
   double range_at_10pct_m = 250.0;   // a 10 % Lambertian target at normal incidence is seen up to here;
                                      // a return is lost when reflectivity * cos(incidence) / 0.1 * (this / range)^2 < 1
   double intensity_noise = 2.0;      // 1-sigma, in intensity units (0..255)
+  // The sensor pose is evaluated at this many evenly spaced times over the sweep (and at its end)
+  // and interpolated for each ray (linear in position, spherical in rotation): 0.5 ms apart by
+  // default, which is exact to well under a micrometre for vehicle motion. 0: call the pose
+  // function for every ray.
+  int pose_samples_per_sweep = 200;
 };
 // "" when valid, else one line naming the field.
 std::string validateLidarConfig(const LidarConfig& config);
@@ -43,7 +48,8 @@ struct LidarPoint {
   std::uint16_t row;     // raster row (scan line), 0 at the top
 };
 
-// The sensor pose in the world at an absolute time. Called from several threads at once.
+// The sensor pose in the world at an absolute time. With pose_samples_per_sweep = 0 it is called
+// from several threads at once.
 using SensorPoseAt = std::function<Eigen::Isometry3d(double t_s)>;
 
 class LidarModel {
