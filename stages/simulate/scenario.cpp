@@ -18,7 +18,7 @@ constexpr double kDeg = M_PI / 180.0;
 // Reads one entry of a list of mappings (alignment elements, sections): only `allowed` keys.
 class Entry {
  public:
-  Entry(const YAML::Node& n, std::string where, std::set<std::string> allowed) : n_(n), where_(std::move(where)) {
+  Entry(YAML::Node n, std::string where, std::set<std::string> allowed) : n_(std::move(n)), where_(std::move(where)) {
     if (!n.IsMap()) throw ConfigError(where_ + ": expects a mapping");
     for (auto it = n.begin(); it != n.end(); ++it) {
       const auto k = it->first.as<std::string>();
@@ -46,7 +46,7 @@ class Entry {
   bool has(const std::string& k) const { return static_cast<bool>(n_[k]); }
 
  private:
-  const YAML::Node& n_;
+  YAML::Node n_;  // a handle (by value: secs[i] is a temporary)
   std::string where_;
 };
 
