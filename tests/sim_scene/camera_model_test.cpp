@@ -145,6 +145,12 @@ TEST(CameraRenderer, NoiseIsShotPlusReadNoise) {
   }
 }
 
+double percentile(std::vector<std::uint8_t> v, double q) {
+  const std::size_t k = static_cast<std::size_t>(q * (v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
 TEST(CameraRenderer, AutoExposurePutsTheMedianAtMidGreyWithinItsLimits) {
   const StraightTrack track(600);
   SceneSpec spec;
@@ -163,12 +169,15 @@ TEST(CameraRenderer, AutoExposurePutsTheMedianAtMidGreyWithinItsLimits) {
     EXPECT_LT(day.exposure_s, 0.001);
     EXPECT_EQ(day.gain, 1.0);
     EXPECT_NEAR(median(day.image), mid_grey, 20);
-    // In the tunnel with the head light: metered to mid grey again.
+    // In the tunnel with the head light: the highlights (the head light's spot) are kept below
+    // saturation, so the median is at most mid grey, and the image is not black.
     scene.prepare(290, 500);
     const double s_in = 300 + 20 * seed;
     const CameraFrame lit = camera.renderFrame(scene, cameraOnTrack(track, s_in), headLightsAt(track, s_in), 0, seed);
     EXPECT_GT(lit.exposure_s, 10 * day.exposure_s);
-    EXPECT_NEAR(median(lit.image), mid_grey, 20);
+    EXPECT_LE(median(lit.image), mid_grey + 20);
+    EXPECT_GT(median(lit.image), 40);
+    EXPECT_LT(percentile(lit.image, 0.95), 250);
   }
   // Without head light and tunnel lamps the camera runs out of exposure and gain: the image stays dark.
   spec.fixtures.lamp_intensity_cd = 0.0;

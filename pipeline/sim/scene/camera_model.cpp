@@ -141,6 +141,10 @@ std::string validateCameraConfig(const CameraConfig& c) {
   if (!(c.max_point_lights >= 0 && c.max_point_lights <= 256)) return bad("max_point_lights", c.max_point_lights, "must be in [0, 256]");
   if (!(c.ambient_up_share >= 0 && c.ambient_up_share <= 0.5)) return bad("ambient_up_share", c.ambient_up_share, "must be in [0, 0.5]");
   if (!(c.target_fill > 0 && c.target_fill < 1)) return bad("target_fill", c.target_fill, "must be in (0, 1)");
+  if (!(c.highlight_percentile > 0.5 && c.highlight_percentile <= 1))
+    return bad("highlight_percentile", c.highlight_percentile, "must be in (0.5, 1]");
+  if (!(c.highlight_fill > c.target_fill && c.highlight_fill <= 1))
+    return bad("highlight_fill", c.highlight_fill, "must be in (target_fill, 1]");
   if (!(c.min_exposure_s > 0 && c.min_exposure_s <= c.max_exposure_s)) return bad("min_exposure_s", c.min_exposure_s, "must be in (0, max_exposure_s]");
   if (!(c.max_exposure_s <= 1)) return bad("max_exposure_s", c.max_exposure_s, "must be at most 1");
   if (!(c.max_gain >= 1)) return bad("max_gain", c.max_gain, "must be at least 1");
@@ -201,8 +205,13 @@ CameraFrame CameraRenderer::renderFrame(const SceneWindow& scene, const Eigen::I
                       });
     std::nth_element(metered.begin(), metered.begin() + metered.size() / 2, metered.end());
     const double median = std::max<double>(metered[metered.size() / 2], 1e-6);
-    // Exposure first, then gain, to put the median at target_fill of the full well.
-    const double product = c.target_fill * c.full_well_e / (median * c.sensitivity_e_per_cd_m2_s);
+    const std::size_t hk = std::min(metered.size() - 1, static_cast<std::size_t>(c.highlight_percentile * metered.size()));
+    std::nth_element(metered.begin(), metered.begin() + hk, metered.end());
+    const double highlight = std::max<double>(metered[hk], 1e-6);
+    // Exposure first, then gain, to put the median at target_fill of the full well, unless that
+    // would saturate the highlights.
+    const double product = std::min(c.target_fill * c.full_well_e / (median * c.sensitivity_e_per_cd_m2_s),
+                                    c.highlight_fill * c.full_well_e / (highlight * c.sensitivity_e_per_cd_m2_s));
     out.exposure_s = std::clamp(product, c.min_exposure_s, c.max_exposure_s);
     out.gain = std::clamp(product / out.exposure_s, 1.0, c.max_gain);
   }

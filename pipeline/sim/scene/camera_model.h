@@ -26,9 +26,13 @@ struct CameraConfig {
   double exposure_s = 0.02;           // fixed exposure (auto_exposure off)
   double gain = 1.0;                  // fixed analog gain on the collected charge (auto_exposure off)
   // Auto exposure: each frame is metered on a sparse grid of pixels first, and exposure (then gain)
-  // set so that the median metered pixel collects target_fill of the full well; within limits.
+  // set so that the median metered pixel collects target_fill of the full well, but no more than
+  // keeps the highlight_percentile pixel at highlight_fill (highlight protection, as real metering
+  // does: without it the head light's spot in a dark tunnel is blown out); within limits.
   bool auto_exposure = true;
   double target_fill = 0.18;          // mid grey
+  double highlight_percentile = 0.97; // of the metered pixels ...
+  double highlight_fill = 0.9;        // ... collects at most this share of the full well
   double min_exposure_s = 2e-5;
   double max_exposure_s = 0.02;       // below the 50 ms frame time at 20 Hz
   double max_gain = 16.0;             // 24 dB
