@@ -3,7 +3,9 @@ import hashlib
 import json
 import unittest
 
-from common import BIN, BUILD, TmpCase
+import jsonschema
+
+from common import BIN, BUILD, SOURCE, TmpCase
 
 SIM = BIN / "metroloc-simulate"
 INGEST = BIN / "metroloc-ingest"
@@ -81,6 +83,10 @@ class Simulate(TmpCase):
         self.assertAlmostEqual(max(dt), 0.005, places=6)
         origin = json.loads((out / "truth" / "origin.json").read_text())
         self.assertEqual(set(origin) >= {"lat_deg", "lon_deg", "h_m"}, True)
+        for doc, name in ((origin, "truth_origin"), (s, "truth_summary"),
+                          (json.loads((out / "input" / "manifest.json").read_text()), "manifest")):
+            schema = json.loads((SOURCE / "output_schema" / f"{name}.schema.json").read_text())
+            jsonschema.Draft202012Validator(schema).validate(doc)
         m = json.loads((out / "input" / "manifest.json").read_text())
         self.assertEqual(m["stage"], "simulate")
         self.assertEqual({o["path"] for o in m["outputs"]}, {"recording.bag", "rig.yaml"})
