@@ -89,6 +89,57 @@ refine:
   use_wheel_odometer: false
   # Outer rounds of landmark re-association and solving.
   outer_rounds: 3
+  # Levenberg-Marquardt iterations per outer round.
+  max_iterations: 15
+  # Without an RTK fix the refinement stops with an error; true: refine in the odometry's own
+  # frame (its first pose held), not georeferenced.
+  allow_unanchored: false
+  # A LiDAR frame is a keyframe when the vehicle moved this far (m) or this long (s) passed since
+  # the last keyframe: at speed every frame is one, at rest one a second.
+  keyframe_min_distance_m: 0.3
+  keyframe_max_interval_s: 1.0
+  # Landmarks: plane clusters grouped by the world voxel of their centroid (m), rails in pieces (m).
+  plane_voxel_m: 0.5
+  rail_voxel_m: 2.0
+  # Keyframes that must see a landmark for it to be used.
+  min_observations: 3
+  # A merged plane landmark thicker than this (m, sqrt of its smallest eigenvalue) is not a plane;
+  # a merged rail piece wider than this (m) is not a line.
+  max_plane_thickness_m: 0.04
+  max_rail_spread_m: 0.05
+  # An observation this far (m) from its landmark, or turned this much (deg), is an outlier.
+  outlier_distance_m: 0.15
+  outlier_angle_deg: 10.0
+  # Edges (depth-continuous edge pieces): an observation joins the edge landmark whose line passes
+  # within this distance (m) and angle (deg) of it; a merged edge wider than max_edge_spread_m is
+  # not a line. Across the track they are what says where along it the vehicle is.
+  use_edges: true
+  edge_match_distance_m: 0.05
+  edge_match_angle_deg: 10.0
+  max_edge_spread_m: 0.03
+  # Per-point sigma (m) of plane and rail points, effective points per observation (the points of
+  # one voxel share its surface: not independent), weight of a cluster's thickness part.
+  plane_sigma_m: 0.03
+  rail_sigma_m: 0.02
+  edge_sigma_m: 0.03
+  max_effective_points: 20.0
+  thickness_weight: 1.0
+  # Huber threshold on a LiDAR residual block's whitened norm.
+  huber_whitened: 3.0
+  # RTK fixes: used when their horizontal sigma is at most this (m); their covariance is scaled
+  # by gnss_sigma_scale squared.
+  gnss_max_fix_sigma_m: 0.1
+  gnss_sigma_scale: 1.0
+  # Prior sigma of the IMU biases at the start (around the start alignment's): the turn-on spread of
+  # a STIM300-class IMU (accelerometer 0.2 mg, gyro 1 deg/h). The accelerometer's sets how well the
+  # tilt is known (a horizontal bias and a tilt look the same to it): 2e-3 m/s^2 is 0.2 mrad.
+  accel_bias_prior_sigma_m_s2: 0.002
+  gyro_bias_prior_sigma_rad_s: 5.0e-6
+  # Wheel odometer factor: speed sigma (m/s) and the prior sigma of its scale around 1.
+  wheel_sigma_m_s: 0.05
+  wheel_scale_sigma: 0.02
+  # Marginal position covariance for every n-th keyframe (interpolated between); 0: none.
+  uncertainty_every: 1
 
 export:
   # Voxel leaf of the exported map, metres.

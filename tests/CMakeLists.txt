@@ -66,3 +66,4 @@ set_target_properties(map_fixture PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BI
 add_executable(lio_registration_probe support/lio_registration_probe.cpp)
 target_link_libraries(lio_registration_probe PRIVATE metroloc_odometry metroloc_ingest_formats metroloc_trajectory_formats Ceres::ceres)
 set_target_properties(lio_registration_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
+add_subdirectory(refine)

@@ -1,0 +1,428 @@
+#include "refine/batch_refiner.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <thread>
+
+#include <ceres/ceres.h>
+
+#include "imu/imu_factor.h"
+#include "imu/imu_preintegrator.h"
+#include "odometry/imu_slice.h"
+#include "odometry/odometry_costs.h"
+#include "refine/landmark_association.h"
+#include "refine/refine_costs.h"
+
+namespace metroloc::refine {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// The parameter blocks of one keyframe.
+struct StateBlocks {
+  double pose[7];        // p, q (x y z w)
+  double speed_bias[9];  // v, ba, bg
+};
+
+StateBlocks blocksOf(const ImuState& s) {
+  StateBlocks b;
+  const Eigen::Quaterniond q(s.T_world_imu.linear());
+  for (int i = 0; i < 3; ++i) {
+    b.pose[i] = s.T_world_imu.translation()[i];
+    b.speed_bias[i] = s.v_world[i];
+    b.speed_bias[3 + i] = s.accel_bias[i];
+    b.speed_bias[6 + i] = s.gyro_bias[i];
+  }
+  b.pose[3] = q.x(), b.pose[4] = q.y(), b.pose[5] = q.z(), b.pose[6] = q.w();
+  return b;
+}
+
+ImuState stateOf(double t_s, const StateBlocks& b) {
+  ImuState s;
+  s.t_s = t_s;
+  s.T_world_imu.setIdentity();
+  s.T_world_imu.linear() = Eigen::Quaterniond(b.pose[6], b.pose[3], b.pose[4], b.pose[5]).normalized().toRotationMatrix();
+  s.T_world_imu.translation() = Eigen::Vector3d(b.pose[0], b.pose[1], b.pose[2]);
+  s.v_world = Eigen::Vector3d(b.speed_bias[0], b.speed_bias[1], b.speed_bias[2]);
+  s.accel_bias = Eigen::Vector3d(b.speed_bias[3], b.speed_bias[4], b.speed_bias[5]);
+  s.gyro_bias = Eigen::Vector3d(b.speed_bias[6], b.speed_bias[7], b.speed_bias[8]);
+  return s;
+}
+
+// A GNSS fix paired with the keyframe it constrains.
+struct GnssLink {
+  std::size_t fix, keyframe;
+  double dt_s;
+};
+
+std::vector<GnssLink> linkFixes(const RefineInput& in, const RefineConfig& cfg) {
+  std::vector<GnssLink> links;
+  const auto& kf = in.keyframes;
+  for (std::size_t g = 0; g < in.gnss.size(); ++g) {
+    const double t = in.gnss[g].t_s;
+    auto it = std::lower_bound(kf.begin(), kf.end(), t, [](const ImuState& s, double v) { return s.t_s < v; });
+    std::size_t best = SIZE_MAX;
+    double bestDt = 1e300;
+    for (auto c : {it, it == kf.begin() ? it : it - 1}) {
+      if (c == kf.end()) continue;
+      const double dt = t - c->t_s;
+      if (std::abs(dt) < std::abs(bestDt)) best = static_cast<std::size_t>(c - kf.begin()), bestDt = dt;
+    }
+    if (best == SIZE_MAX) continue;
+    // Near a keyframe, or at rest (the velocity term then carries nothing and the keyframes are sparse).
+    const bool atRest = kf[best].v_world.norm() < 0.05 && std::abs(bestDt) <= 1.0;
+    if (std::abs(bestDt) <= cfg.gnss_max_dt_s || atRest) links.push_back({g, best, bestDt});
+  }
+  return links;
+}
+
+// The wheel speed nearest each keyframe (nullopt-like: negative when none within 30 ms).
+std::vector<double> wheelAtKeyframes(const RefineInput& in) {
+  std::vector<double> out(in.keyframes.size(), -1.0);
+  if (in.wheel.empty()) return out;
+  for (std::size_t k = 0; k < in.keyframes.size(); ++k) {
+    const double t = in.keyframes[k].t_s;
+    auto it = std::lower_bound(in.wheel.begin(), in.wheel.end(), t,
+                               [](const WheelSpeedSample& w, double v) { return w.t_s < v; });
+    double best = 1e300, speed = -1.0;
+    for (auto c : {it, it == in.wheel.begin() ? it : it - 1})
+      if (c != in.wheel.end() && std::abs(c->t_s - t) < best) best = std::abs(c->t_s - t), speed = c->speed_m_s;
+    if (best <= 0.03) out[k] = speed;
+  }
+  return out;
+}
+
+class Refinement {
+ public:
+  Refinement(const RefineInput& in, const RefineConfig& cfg, const imu::EarthModel& earth)
+      : in_(in), cfg_(cfg), earth_(earth) {
+    const std::size_t K = in.keyframes.size();
+    blocks_.reserve(K);
+    for (const auto& s : in.keyframes) blocks_.push_back(blocksOf(s));
+    slices_.resize(K > 0 ? K - 1 : 0);
+    for (std::size_t k = 0; k + 1 < K; ++k)
+      slices_[k] = odometry::imuSlice(in.imu, in.keyframes[k].t_s, in.keyframes[k + 1].t_s);
+    gnss_ = linkFixes(in, cfg);
+    wheel_ = wheelAtKeyframes(in);
+  }
+
+  std::vector<Eigen::Isometry3d> poses() const {
+    std::vector<Eigen::Isometry3d> T;
+    T.reserve(blocks_.size());
+    for (std::size_t k = 0; k < blocks_.size(); ++k) T.push_back(stateOf(in_.keyframes[k].t_s, blocks_[k]).T_world_imu);
+    return T;
+  }
+
+  RoundSummary round(bool last) {
+    const auto t0 = Clock::now();
+    RoundSummary sum;
+    const auto T = poses();
+    assoc_ = associateLandmarks(T, in_.features, cfg_);
+    sum.plane_landmarks = assoc_.planes.size();
+    sum.rail_landmarks = assoc_.rails.size();
+    sum.rejected_observations = assoc_.rejected_observations;
+    for (const auto& p : assoc_.planes) sum.plane_observations += p.observations.size();
+    for (const auto& r : assoc_.rails) sum.rail_observations += r.observations.size();
+    sum.edge_landmarks = assoc_.edges.size();
+    for (const auto& e : assoc_.edges) sum.edge_observations += e.observations.size();
+
+    build();
+    ceres::Solver::Options opt;
+    opt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    opt.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    opt.max_num_iterations = cfg_.max_iterations;
+    opt.num_threads = cfg_.threads > 0 ? cfg_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    opt.function_tolerance = 1e-7;
+    opt.minimizer_progress_to_stdout = false;
+    opt.logging_type = ceres::SILENT;
+    ceres::Solver::Summary s;
+    ceres::Solve(opt, problem_.get(), &s);
+    sum.iterations = static_cast<int>(s.iterations.size()) - 1;
+    sum.initial_cost = s.initial_cost;
+    sum.final_cost = s.final_cost;
+    sum.termination = ceres::TerminationTypeToString(s.termination_type);
+    sum.time_s = secondsSince(t0);
+    (void)last;
+    return sum;
+  }
+
+  void finish(RefineResult& r) {
+    const std::size_t K = blocks_.size();
+    r.keyframes.reserve(K);
+    for (std::size_t k = 0; k < K; ++k) r.keyframes.push_back(stateOf(in_.keyframes[k].t_s, blocks_[k]));
+    r.wheel_scale = wheelScale_;
+    r.gnss_fixes_used = gnss_.size();
+    residualsByKind(r);
+    std::vector<Eigen::Isometry3d> T0;
+    for (const auto& s : in_.keyframes) T0.push_back(s.T_world_imu);
+    r.plane_spread_before_m = medianPlaneThickness(T0, in_.features, assoc_.planes);
+    r.plane_spread_after_m = medianPlaneThickness(poses(), in_.features, assoc_.planes);
+    if (cfg_.uncertainty_every > 0) {
+      const auto t0 = Clock::now();
+      positionCovariance(r);
+      r.uncertainty_time_s = secondsSince(t0);
+    }
+  }
+
+ private:
+  void build() {
+    ceres::Problem::Options po;
+    po.enable_fast_removal = false;
+    problem_ = std::make_unique<ceres::Problem>(po);
+    ids_ = {};
+    auto& P = *problem_;
+    const std::size_t K = blocks_.size();
+    auto* poseManifold = imu::makePoseManifold();
+    for (auto& b : blocks_) {
+      P.AddParameterBlock(b.pose, 7, poseManifold);
+      P.AddParameterBlock(b.speed_bias, 9);
+    }
+    // IMU factors, integrated again with the current attitude, velocity and biases.
+    pre_.clear();
+    pre_.reserve(K);
+    for (std::size_t k = 0; k + 1 < K; ++k) {
+      const ImuState s = stateOf(in_.keyframes[k].t_s, blocks_[k]);
+      auto m = slices_[k];
+      odometry::removeEarthRate(m, earth_, s.T_world_imu.linear(), s.v_world);
+      auto pre = std::make_unique<imu::ImuPreintegrator>(s.accel_bias, s.gyro_bias, in_.noise);
+      for (const auto& x : m) pre->integrate(x);
+      const Eigen::Vector3d g = earth_.gravity_world(s.T_world_imu.translation());
+      ids_.imu.push_back(P.AddResidualBlock(odometry::makeImuCost(pre.get(), g), nullptr, blocks_[k].pose,
+                                            blocks_[k].speed_bias, blocks_[k + 1].pose, blocks_[k + 1].speed_bias));
+      pre_.push_back(std::move(pre));
+    }
+    // LiDAR landmarks.
+    auto* huber = new ceres::HuberLoss(cfg_.huber_whitened);
+    lossOwned_ = huber;
+    planeParams_.assign(assoc_.planes.size(), {});
+    auto* planeManifold = new ceres::ProductManifold<ceres::SphereManifold<3>, ceres::EuclideanManifold<1>>{};
+    for (std::size_t j = 0; j < assoc_.planes.size(); ++j) {
+      const auto& L = assoc_.planes[j];
+      auto& x = planeParams_[j];
+      x = {L.normal.x(), L.normal.y(), L.normal.z(), L.d};
+      P.AddParameterBlock(x.data(), 4, planeManifold);
+      for (const auto& o : L.observations)
+        ids_.plane.push_back(P.AddResidualBlock(
+            makePlaneLandmarkCost(in_.features[o.keyframe].planes[o.index], cfg_.plane_sigma_m, cfg_.max_effective_points,
+                                  cfg_.thickness_weight),
+            huber, blocks_[o.keyframe].pose, x.data()));
+    }
+    auto* lineManifold = new ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::SphereManifold<3>>{};
+    auto addLines = [&](const std::vector<LineLandmark>& lines, std::vector<std::array<double, 6>>& params,
+                        std::vector<ceres::ResidualBlockId>& ids, double sigma) {
+      params.assign(lines.size(), {});
+      for (std::size_t j = 0; j < lines.size(); ++j) {
+        const auto& L = lines[j];
+        auto& x = params[j];
+        x = {L.centre.x(), L.centre.y(), L.centre.z(), L.direction.x(), L.direction.y(), L.direction.z()};
+        P.AddParameterBlock(x.data(), 6, lineManifold);
+        P.AddResidualBlock(makeLinePointPrior(L.centre, L.direction, 0.1), nullptr, x.data());
+        for (const auto& o : L.observations)
+          ids.push_back(P.AddResidualBlock(makeLineLandmarkCost(lineCluster(in_.features, L.side, o), sigma,
+                                                                cfg_.max_effective_points, cfg_.thickness_weight),
+                                           huber, blocks_[o.keyframe].pose, x.data()));
+      }
+    };
+    addLines(assoc_.rails, railParams_, ids_.rail, cfg_.rail_sigma_m);
+    addLines(assoc_.edges, edgeParams_, ids_.edge, cfg_.edge_sigma_m);
+    // RTK fixes.
+    const double s2 = cfg_.gnss_sigma_scale * cfg_.gnss_sigma_scale;
+    for (const auto& l : gnss_) {
+      const auto& g = in_.gnss[l.fix];
+      ids_.gnss.push_back(P.AddResidualBlock(
+          makeGnssPositionCost(g.p_world_antenna, g.covariance_m2 * s2, in_.lever_arm_imu_m, l.dt_s), nullptr,
+          blocks_[l.keyframe].pose, blocks_[l.keyframe].speed_bias));
+    }
+    // Wheel odometer.
+    if (cfg_.use_wheel_odometer) {
+      P.AddParameterBlock(&wheelScale_, 1);
+      ids_.wheel.push_back(P.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ScalePrior, 1, 1>(new ScalePrior{1.0 / cfg_.wheel_scale_sigma}), nullptr,
+          &wheelScale_));
+      for (std::size_t k = 0; k < K; ++k)
+        if (wheel_[k] >= cfg_.wheel_min_speed_m_s)
+          ids_.wheel.push_back(P.AddResidualBlock(makeWheelSpeedCost(wheel_[k], cfg_.wheel_sigma_m_s), nullptr,
+                                                  blocks_[k].pose, blocks_[k].speed_bias, &wheelScale_));
+    }
+    // The first keyframe: weak priors (the gauge), or a firm pose when unanchored.
+    const ImuState first = in_.keyframes.front();
+    Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Zero();
+    const bool firm = !cfg_.anchored;
+    S.diagonal().head<3>().setConstant(1.0 / (firm ? cfg_.unanchored_sigma_m : cfg_.first_pose_sigma_m));
+    S.diagonal().tail<3>().setConstant(1.0 / (firm ? cfg_.unanchored_sigma_rad : cfg_.first_pose_sigma_rad));
+    ids_.prior.push_back(P.AddResidualBlock(odometry::makePosePriorCost(first.T_world_imu, S), nullptr, blocks_[0].pose));
+    ids_.prior.push_back(P.AddResidualBlock(makeBiasPrior(first.accel_bias, first.gyro_bias,
+                                                          cfg_.first_accel_bias_sigma_m_s2, cfg_.first_gyro_bias_sigma_rad_s),
+                                            nullptr, blocks_[0].speed_bias));
+  }
+
+  struct ScalePrior {
+    double w;
+    template <typename T>
+    bool operator()(const T* s, T* r) const {
+      r[0] = T(w) * (s[0] - T(1.0));
+      return true;
+    }
+  };
+
+  void residualsByKind(RefineResult& r) {
+    auto add = [&](const char* kind, const std::vector<ceres::ResidualBlockId>& ids, double metricRms) {
+      FactorResiduals f;
+      f.kind = kind;
+      f.blocks = ids.size();
+      f.rms_metric = metricRms;
+      if (!ids.empty()) {
+        ceres::Problem::EvaluateOptions eo;
+        eo.residual_blocks = ids;
+        eo.apply_loss_function = true;
+        eo.num_threads = cfg_.threads > 0 ? cfg_.threads : 1;
+        std::vector<double> res;
+        problem_->Evaluate(eo, &f.cost, &res, nullptr, nullptr);
+        double ss = 0;
+        for (double v : res) ss += v * v;
+        f.rms_whitened = res.empty() ? 0.0 : std::sqrt(ss / res.size());
+      }
+      r.residuals.push_back(f);
+    };
+    const auto T = poses();
+    double ssPlane = 0, ssGnss = 0;
+    std::size_t nPlane = 0;
+    for (std::size_t j = 0; j < assoc_.planes.size(); ++j) {
+      const Eigen::Vector3d n(planeParams_[j][0], planeParams_[j][1], planeParams_[j][2]);
+      for (const auto& o : assoc_.planes[j].observations) {
+        const double e = n.dot(T[o.keyframe] * in_.features[o.keyframe].planes[o.index].mean()) + planeParams_[j][3];
+        ssPlane += e * e, ++nPlane;
+      }
+    }
+    auto lineRms = [&](const std::vector<LineLandmark>& lines, const std::vector<std::array<double, 6>>& params) {
+      double ss = 0;
+      std::size_t n = 0;
+      for (std::size_t j = 0; j < lines.size(); ++j) {
+        const Eigen::Vector3d c(params[j][0], params[j][1], params[j][2]), u(params[j][3], params[j][4], params[j][5]);
+        for (const auto& o : lines[j].observations) {
+          const Eigen::Vector3d d = T[o.keyframe] * lineCluster(in_.features, lines[j].side, o).mean() - c;
+          ss += (d - u * u.dot(d)).squaredNorm(), ++n;
+        }
+      }
+      return n ? std::sqrt(ss / n) : 0.0;
+    };
+    for (const auto& l : gnss_) {
+      const auto s = stateOf(in_.keyframes[l.keyframe].t_s, blocks_[l.keyframe]);
+      const Eigen::Vector3d e = s.T_world_imu.translation() + s.v_world * l.dt_s +
+                                s.T_world_imu.linear() * in_.lever_arm_imu_m - in_.gnss[l.fix].p_world_antenna;
+      ssGnss += e.squaredNorm();
+    }
+    auto rms = [](double ss, std::size_t n) { return n ? std::sqrt(ss / n) : 0.0; };
+    add("imu", ids_.imu, 0.0);
+    add("plane", ids_.plane, rms(ssPlane, nPlane));
+    add("rail", ids_.rail, lineRms(assoc_.rails, railParams_));
+    add("edge", ids_.edge, lineRms(assoc_.edges, edgeParams_));
+    add("gnss", ids_.gnss, rms(ssGnss, gnss_.size()));
+    add("wheel", ids_.wheel, 0.0);
+    add("prior", ids_.prior, 0.0);
+  }
+
+  // Marginal covariance of the keyframe positions (tangent space of the pose block: position first).
+  void positionCovariance(RefineResult& r) {
+    const std::size_t K = blocks_.size();
+    const std::size_t every = static_cast<std::size_t>(cfg_.uncertainty_every);
+    std::vector<std::size_t> at;
+    for (std::size_t k = 0; k < K; k += every) at.push_back(k);
+    if (at.back() != K - 1) at.push_back(K - 1);
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::SPARSE_QR;
+    co.num_threads = cfg_.threads > 0 ? cfg_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    co.apply_loss_function = true;
+    ceres::Covariance cov(co);
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (auto k : at) pairs.emplace_back(blocks_[k].pose, blocks_[k].pose);
+    if (!cov.Compute(pairs, problem_.get())) return;  // rank deficient: no uncertainty
+    std::vector<Eigen::Matrix3d> atCov;
+    for (auto k : at) {
+      double c[36];
+      cov.GetCovarianceBlockInTangentSpace(blocks_[k].pose, blocks_[k].pose, c);
+      Eigen::Matrix3d m;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) m(i, j) = c[6 * i + j];
+      atCov.push_back(m);
+    }
+    r.position_covariance.resize(K);
+    for (std::size_t a = 0; a + 1 < at.size() || a == 0; ++a) {
+      const std::size_t k0 = at[a], k1 = at.size() > 1 ? at[a + 1] : at[a];
+      for (std::size_t k = k0; k <= k1; ++k) {
+        const double w = k1 > k0 ? double(k - k0) / double(k1 - k0) : 0.0;
+        r.position_covariance[k] = (1 - w) * atCov[a] + w * atCov[std::min(a + 1, atCov.size() - 1)];
+      }
+      if (at.size() == 1) break;
+    }
+  }
+
+  const RefineInput& in_;
+  const RefineConfig& cfg_;
+  const imu::EarthModel& earth_;
+  std::vector<StateBlocks> blocks_;
+  std::vector<std::vector<imu::ImuMeasurement>> slices_;
+  std::vector<std::unique_ptr<imu::ImuPreintegrator>> pre_;
+  std::vector<GnssLink> gnss_;
+  std::vector<double> wheel_;
+  double wheelScale_ = 1.0;
+  LandmarkAssociation assoc_;
+  std::vector<std::array<double, 4>> planeParams_;
+  std::vector<std::array<double, 6>> railParams_, edgeParams_;
+  ceres::LossFunction* lossOwned_ = nullptr;
+  std::unique_ptr<ceres::Problem> problem_;
+  struct {
+    std::vector<ceres::ResidualBlockId> imu, plane, rail, edge, gnss, wheel, prior;
+  } ids_;
+};
+
+}  // namespace
+
+RefineResult refineBatch(const RefineInput& in, const RefineConfig& cfg, const imu::EarthModel& earth,
+                         const std::function<void(int, const RoundSummary&)>& onRound) {
+  if (in.keyframes.size() < 2) throw std::invalid_argument("refine: fewer than two keyframes");
+  if (in.features.size() != in.keyframes.size()) throw std::invalid_argument("refine: features are not one per keyframe");
+  for (std::size_t k = 1; k < in.keyframes.size(); ++k)
+    if (!(in.keyframes[k].t_s > in.keyframes[k - 1].t_s)) throw std::invalid_argument("refine: keyframe times do not increase");
+  if (in.imu.size() < 2 || in.imu.front().t_s > in.keyframes.front().t_s || in.imu.back().t_s < in.keyframes.back().t_s)
+    throw std::invalid_argument("refine: the IMU readings do not cover the keyframes");
+  if (cfg.anchored && in.gnss.empty()) throw std::invalid_argument("refine: anchored but no RTK fix");
+
+  const auto t0 = Clock::now();
+  RefineResult r;
+  Refinement R(in, cfg, earth);
+  const int rounds = std::max(1, cfg.outer_rounds);
+  for (int i = 0; i < rounds; ++i) {
+    r.rounds.push_back(R.round(i + 1 == rounds));
+    if (onRound) onRound(i, r.rounds.back());
+  }
+  r.cost_before = r.rounds.front().initial_cost;
+  r.cost_after = r.rounds.back().final_cost;
+  r.solve_time_s = secondsSince(t0);
+  R.finish(r);
+  return r;
+}
+
+std::vector<odometry::TimedPose> refinedImuRatePoses(const std::vector<ImuState>& kf,
+                                                     const std::vector<imu::ImuMeasurement>& imu,
+                                                     const imu::EarthModel& earth) {
+  std::vector<odometry::TimedPose> out;
+  if (kf.empty()) return out;
+  out.push_back({kf.front().t_s, kf.front().T_world_imu});
+  for (std::size_t k = 0; k + 1 < kf.size(); ++k) {
+    auto m = odometry::imuSlice(imu, kf[k].t_s, kf[k + 1].t_s);
+    odometry::removeEarthRate(m, earth, kf[k].T_world_imu.linear(), kf[k].v_world);
+    for (auto& p : odometry::imuRatePoses(kf[k], kf[k + 1], m, earth.gravity_world(kf[k].T_world_imu.translation())))
+      out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace metroloc::refine

@@ -1,0 +1,198 @@
+#pragma once
+// The refinement's own residuals as Ceres costs (small value types, autodiff). Pose blocks are
+// [p(3), q(4: x y z w)] = T_world_imu, speed-bias blocks [v(3), ba(3), bg(3)], as the odometry's.
+// Include only where Ceres is needed (refine_costs.cpp and the tests).
+//
+// PlaneLandmarkFactor: bundle adjustment of planes in BALM's point-cluster form. A landmark plane
+// (n, d) is a parameter, and one keyframe's cluster of points on it (IMU frame: N, mean mu, surface
+// covariance C = L L^T) costs exactly the sum of its points' squared distances to the plane,
+//   sum_i (n.(R x_i + t) + d)^2 = N ||L^T R^T n||^2 + N (n.(R mu + t) + d)^2,
+// a 4-vector residual whatever the number of points. Weighted by sqrt(N_eff)/sigma (N capped: the
+// points of one voxel share its surface's shape and are not independent).
+//
+// LineLandmarkFactor: the same for a line landmark (centre c, unit direction u): with P = I - u u^T
+// the projector across the line, sum_i ||P (R x_i + t - c)||^2 = N ||P R L||_F^2 + N ||P (R mu + t - c)||^2.
+//
+// GnssPositionFactor: an RTK fix of the antenna at time t near keyframe k (lever arm l in the IMU
+// frame): p_k + v_k (t - t_k) + R_k l = z, whitened by the fix's covariance.
+//
+// WheelSpeedFactor: the wheel odometer's speed times an estimated scale s is the IMU's forward
+// speed, (R^T v).x = s w, with sigma in m/s.
+//
+// LinePointPrior: keeps a line landmark's centre from sliding along its own direction (the gauge
+// the point-to-line residuals leave free): sqrt(w) u0.(c - c0).
+#include <ceres/ceres.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include "lidar/point_cluster.h"
+
+namespace metroloc::refine {
+
+// L with C = L L^T for a cluster's surface covariance (negative eigenvalues from the noise
+// correction clipped to zero).
+inline Eigen::Matrix3d clusterSquareRoot(const lidar::PointCluster& c) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c.surfaceCovariance());
+  return es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+}
+
+class PlaneLandmarkFactor {
+ public:
+  PlaneLandmarkFactor(const lidar::PointCluster& cluster_imu, double sigma_m, double max_effective_points,
+                      double thickness_weight)
+      : mu_(cluster_imu.mean()), L_(clusterSquareRoot(cluster_imu)), wt_(thickness_weight) {
+    w_ = std::sqrt(std::min(cluster_imu.n, max_effective_points)) / sigma_m;
+  }
+
+  template <typename T>
+  bool operator()(const T* pose, const T* plane, T* r) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    const Eigen::Map<const V3> t(pose);
+    const Eigen::Map<const Eigen::Quaternion<T>> q(pose + 3);
+    const Eigen::Map<const V3> n(plane);
+    const V3 nb = q.conjugate() * n;  // the normal in the IMU frame
+    const V3 thick = L_.transpose().cast<T>() * nb;
+    for (int i = 0; i < 3; ++i) r[i] = T(w_ * wt_) * thick[i];
+    r[3] = T(w_) * (n.dot(q * mu_.cast<T>() + t) + plane[3]);
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const lidar::PointCluster& c, double sigma_m, double max_effective_points,
+                                     double thickness_weight) {
+    return new ceres::AutoDiffCostFunction<PlaneLandmarkFactor, 4, 7, 4>(
+        new PlaneLandmarkFactor(c, sigma_m, max_effective_points, thickness_weight));
+  }
+
+ private:
+  Eigen::Vector3d mu_;
+  Eigen::Matrix3d L_;
+  double w_, wt_;
+};
+
+class LineLandmarkFactor {
+ public:
+  LineLandmarkFactor(const lidar::PointCluster& cluster_imu, double sigma_m, double max_effective_points,
+                     double thickness_weight)
+      : mu_(cluster_imu.mean()), L_(clusterSquareRoot(cluster_imu)), wt_(thickness_weight) {
+    w_ = std::sqrt(std::min(cluster_imu.n, max_effective_points)) / sigma_m;
+  }
+
+  // line = [c(3), u(3)], u a unit vector.
+  template <typename T>
+  bool operator()(const T* pose, const T* line, T* r) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    using M3 = Eigen::Matrix<T, 3, 3>;
+    const Eigen::Map<const V3> t(pose), c(line), u(line + 3);
+    const Eigen::Map<const Eigen::Quaternion<T>> q(pose + 3);
+    const M3 P = M3::Identity() - u * u.transpose();
+    const V3 off = P * (q * mu_.cast<T>() + t - c);
+    const M3 thick = P * (q.toRotationMatrix() * L_.cast<T>());
+    for (int i = 0; i < 3; ++i) r[i] = T(w_) * off[i];
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) r[3 + 3 * j + i] = T(w_ * wt_) * thick(i, j);
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const lidar::PointCluster& c, double sigma_m, double max_effective_points,
+                                     double thickness_weight) {
+    return new ceres::AutoDiffCostFunction<LineLandmarkFactor, 12, 7, 6>(
+        new LineLandmarkFactor(c, sigma_m, max_effective_points, thickness_weight));
+  }
+
+ private:
+  Eigen::Vector3d mu_;
+  Eigen::Matrix3d L_;
+  double w_, wt_;
+};
+
+class LinePointPrior {
+ public:
+  LinePointPrior(const Eigen::Vector3d& c0, const Eigen::Vector3d& u0, double sigma_m)
+      : c0_(c0), u0_(u0.normalized()), w_(1.0 / sigma_m) {}
+  template <typename T>
+  bool operator()(const T* line, T* r) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> c(line);
+    r[0] = T(w_) * u0_.cast<T>().dot(c - c0_.cast<T>());
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector3d& c0, const Eigen::Vector3d& u0, double sigma_m) {
+    return new ceres::AutoDiffCostFunction<LinePointPrior, 1, 6>(new LinePointPrior(c0, u0, sigma_m));
+  }
+
+ private:
+  Eigen::Vector3d c0_, u0_;
+  double w_;
+};
+
+class GnssPositionFactor {
+ public:
+  GnssPositionFactor(const Eigen::Vector3d& z_world, const Eigen::Matrix3d& covariance_m2,
+                     const Eigen::Vector3d& lever_arm_imu_m, double dt_s)
+      : z_(z_world), l_(lever_arm_imu_m), dt_(dt_s) {
+    S_ = Eigen::LLT<Eigen::Matrix3d>(covariance_m2.inverse()).matrixL().transpose();
+  }
+  template <typename T>
+  bool operator()(const T* pose, const T* speed_bias, T* r) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    const Eigen::Map<const V3> p(pose), v(speed_bias);
+    const Eigen::Map<const Eigen::Quaternion<T>> q(pose + 3);
+    const V3 e = p + v * T(dt_) + q * l_.cast<T>() - z_.cast<T>();
+    Eigen::Map<V3> out(r);
+    out = S_.cast<T>() * e;
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector3d& z_world, const Eigen::Matrix3d& covariance_m2,
+                                     const Eigen::Vector3d& lever_arm_imu_m, double dt_s) {
+    return new ceres::AutoDiffCostFunction<GnssPositionFactor, 3, 7, 9>(
+        new GnssPositionFactor(z_world, covariance_m2, lever_arm_imu_m, dt_s));
+  }
+
+ private:
+  Eigen::Vector3d z_, l_;
+  double dt_;
+  Eigen::Matrix3d S_;
+};
+
+class WheelSpeedFactor {
+ public:
+  WheelSpeedFactor(double speed_m_s, double sigma_m_s) : w_(speed_m_s), inv_sigma_(1.0 / sigma_m_s) {}
+  template <typename T>
+  bool operator()(const T* pose, const T* speed_bias, const T* scale, T* r) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> v(speed_bias);
+    const Eigen::Map<const Eigen::Quaternion<T>> q(pose + 3);
+    r[0] = T(inv_sigma_) * ((q.conjugate() * v).x() - scale[0] * T(w_));
+    return true;
+  }
+  static ceres::CostFunction* Create(double speed_m_s, double sigma_m_s) {
+    return new ceres::AutoDiffCostFunction<WheelSpeedFactor, 1, 7, 9, 1>(new WheelSpeedFactor(speed_m_s, sigma_m_s));
+  }
+
+ private:
+  double w_, inv_sigma_;
+};
+
+// A Gaussian prior on a speed-bias block's biases (the first keyframe's: keeps them defined).
+class BiasPrior {
+ public:
+  BiasPrior(const Eigen::Vector3d& ba0, const Eigen::Vector3d& bg0, double sigma_ba, double sigma_bg)
+      : ba0_(ba0), bg0_(bg0), wa_(1.0 / sigma_ba), wg_(1.0 / sigma_bg) {}
+  template <typename T>
+  bool operator()(const T* sb, T* r) const {
+    for (int i = 0; i < 3; ++i) {
+      r[i] = T(wa_) * (sb[3 + i] - T(ba0_[i]));
+      r[3 + i] = T(wg_) * (sb[6 + i] - T(bg0_[i]));
+    }
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector3d& ba0, const Eigen::Vector3d& bg0, double sigma_ba,
+                                     double sigma_bg) {
+    return new ceres::AutoDiffCostFunction<BiasPrior, 6, 9>(new BiasPrior(ba0, bg0, sigma_ba, sigma_bg));
+  }
+
+ private:
+  Eigen::Vector3d ba0_, bg0_;
+  double wa_, wg_;
+};
+
+}  // namespace metroloc::refine
