@@ -9,3 +9,5 @@ target_compile_definitions(ingest_bench PRIVATE METROLOC_SOURCE_DIR="${PROJECT_S
 target_link_libraries(ingest_bench PRIVATE metroloc_ros_formats metroloc_ingest_formats metroloc::rosbag metroloc::opencv benchmark::benchmark)
 add_executable(map_accuracy_bench map_accuracy_bench.cpp)
 target_link_libraries(map_accuracy_bench PRIVATE metroloc_run_evaluation metroloc_simulate TBB::tbb benchmark::benchmark)
+add_executable(export_bench export_bench.cpp)
+target_link_libraries(export_bench PRIVATE metroloc_mapping metroloc::pcl benchmark::benchmark)

@@ -142,12 +142,42 @@ refine:
   uncertainty_every: 1
 
 export:
-  # Voxel leaf of the exported map, metres.
+  # Voxel leaf of the exported map, metres: one map point per occupied voxel (docs/EXPORT.md).
   voxel_leaf_m: 0.02
-  # Projected CRS: "utm" (zone chosen from the origin) or a Transverse Mercator definition.
+  # Projected CRS: "utm" (zone chosen from the origin), "utm:50N", or a Transverse Mercator
+  # "tm:lon_0=114.35,lat_0=30.5,k_0=1,x_0=50000,y_0=0" (docs/EXPORT.md).
   crs: "utm"
-  # Formats to write.
+  # Heights: "" ellipsoidal (WGS 84), or a GeographicLib geoid model (egm96-5, egm2008-1, ...)
+  # whose data file is installed (geographiclib-get-geoids).
+  geoid: ""
+  # Formats to write: any of las, draco, vdb.
   formats: [las, draco, vdb]
+  # Tiles along the line: chainage (path length of the refined trajectory) per tile, metres, and
+  # the overlap each tile has with its neighbours on each side (marked as overlap in LAS), metres.
+  tile_length_m: 100.0
+  tile_overlap_m: 2.0
+  # LiDAR returns farther than this from the sensor are not mapped (grazing, sparse), metres;
+  # nearer than min_range_m neither (the vehicle itself).
+  max_range_m: 40.0
+  min_range_m: 1.0
+  # A point whose time falls where the trajectory has no pose within this (a hole) is dropped, s.
+  max_pose_gap_s: 0.05
+  # Outlier filters on the voxels: radius (fewer than radius_min_neighbors other voxels within
+  # filter_radius_m: removed; 0 neighbours: off) and statistical (mean distance to the
+  # statistical_k nearest voxels above mean + statistical_std_ratio standard deviations: removed;
+  # k 0: off). docs/EXPORT.md.
+  filter_radius_m: 0.05
+  radius_min_neighbors: 3
+  statistical_k: 8
+  statistical_std_ratio: 3.0
+  # Class 10 (rail) for voxels most of whose points the odometry found on the rails
+  # (odometry/rail_points.bin); false, or no such file: every point class 1 (unclassified).
+  classify_rails: true
+  # Draco: largest position error from quantization and float32, metres; compression level 0-10.
+  draco_max_error_m: 0.001
+  draco_compression_level: 7
+  # OpenVDB: voxel edge of the point data grid, metres (the density grid uses voxel_leaf_m).
+  vdb_point_voxel_m: 0.2
 
 evaluate:
   # Completeness: share of the true surface within this distance of some map point, metres.

@@ -23,6 +23,9 @@ PACKAGES=(
   python3 python3-jsonschema python3-yaml python3-numpy python3-matplotlib
   # tests: the independent reference for trajectory metrics (rotation angles as evo computes them)
   python3-scipy
+  # export tests: independent readers of the map (vdb_print, CartConvert, gdalsrsinfo); the npm
+  # readers (copc, draco3d) come from tests/export/js/package-lock.json below
+  libopenvdb-tools geographiclib-tools gdal-bin
 )
 
 missing=()
@@ -36,15 +39,28 @@ if [ "${1:-}" = "--check" ]; then
   [ ${#missing[@]} -eq 0 ] && exit 0
   printf 'missing: %s\n' "${missing[*]}"; exit 1
 fi
-[ ${#missing[@]} -eq 0 ] && exit 0
-
-echo "setup: installing ${#missing[@]} packages: ${missing[*]}"
+install_npm_readers() {
+  # The export tests' JavaScript readers, pinned by tests/export/js/package-lock.json, installed
+  # beside it (node_modules/ is not committed). Node and npm: Debian's nodejs/npm if none is there.
+  local dir; dir="$(cd "$(dirname "$0")/.." && pwd)/tests/export/js"
+  [ -d "$dir/node_modules/copc" ] && [ -d "$dir/node_modules/draco3d" ] && return 0
+  if ! command -v npm >/dev/null; then
+    $SUDO apt-get "${APT[@]}" install -y -qq --no-install-recommends nodejs npm >>/tmp/metroloc-setup.log 2>&1
+  fi
+  echo "setup: npm ci in tests/export/js"
+  (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error >>/tmp/metroloc-setup.log 2>&1) || {
+    echo "setup: npm ci failed; last lines of /tmp/metroloc-setup.log:" >&2; tail -20 /tmp/metroloc-setup.log >&2; exit 1; }
+}
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
 export DEBIAN_FRONTEND=noninteractive
 APT=(-o DPkg::Lock::Timeout=600 -o Acquire::Retries=3)
+if [ ${#missing[@]} -eq 0 ]; then install_npm_readers; exit 0; fi
+
+echo "setup: installing ${#missing[@]} packages: ${missing[*]}"
 $SUDO apt-get "${APT[@]}" update -qq
 $SUDO apt-get "${APT[@]}" install -y -qq --no-install-recommends "${missing[@]}" >/tmp/metroloc-setup.log 2>&1 || {
   echo "setup: apt-get install failed; last lines of /tmp/metroloc-setup.log:" >&2
   tail -20 /tmp/metroloc-setup.log >&2; exit 1; }
+install_npm_readers
 echo "setup: done"

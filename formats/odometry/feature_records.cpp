@@ -1,6 +1,10 @@
 #include "formats/odometry/feature_records.h"
 
+#include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
 #include <stdexcept>
 
 #include "stagekit/errors.h"
@@ -81,6 +85,33 @@ std::vector<FeatureFrame> readFeatureFile(const std::filesystem::path& file) {
   std::fclose(f);
   if (failed) throw InputError(file.string() + ": read error");
   return out;
+}
+
+std::vector<RailPointsFrame> readRailPointsFile(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string() + ": cannot open");
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (bytes.size() < 8 || std::memcmp(bytes.data(), kRailMagic, 8) != 0) throw InputError(file.string() + ": magic: not MLRAIL1");
+  std::vector<RailPointsFrame> frames;
+  std::size_t pos = 8;
+  while (pos < bytes.size()) {
+    if (bytes.size() - pos < 24) throw InputError(file.string() + ": frame " + std::to_string(frames.size()) + ": truncated header");
+    RailPointsFrame f;
+    std::memcpy(&f.t_start_s, &bytes[pos], 8);
+    std::memcpy(&f.frame_index, &bytes[pos + 8], 4);
+    std::memcpy(&f.n_left, &bytes[pos + 12], 4);
+    std::memcpy(&f.n_right, &bytes[pos + 16], 4);
+    pos += 24;
+    const std::uint64_t n = std::uint64_t{f.n_left} + f.n_right;
+    if ((bytes.size() - pos) / 4 < n)
+      throw InputError(file.string() + ": frame " + std::to_string(frames.size()) + ": n_left + n_right " + std::to_string(n) + ": the file ends first");
+    f.indices.resize(n);
+    std::memcpy(f.indices.data(), &bytes[pos], 4 * n);
+    pos += 4 * n;
+    if (!std::isfinite(f.t_start_s)) throw InputError(file.string() + ": frame " + std::to_string(frames.size()) + ": t_start_s: not finite");
+    frames.push_back(std::move(f));
+  }
+  return frames;
 }
 
 }  // namespace metroloc

@@ -77,4 +77,14 @@ struct FeatureFrame {
 // Reads a whole features.bin; InputError (file and what) if malformed or truncated.
 std::vector<FeatureFrame> readFeatureFile(const std::filesystem::path& file);
 
+// rail_points.bin read back: per frame its header fields and the n_left + n_right point indices,
+// left rail first. Throws InputError naming the file and the frame (magic, truncation, time).
+struct RailPointsFrame {
+  double t_start_s = 0.0;
+  std::uint32_t frame_index = 0;
+  std::uint32_t n_left = 0, n_right = 0;
+  std::vector<std::uint32_t> indices;
+};
+std::vector<RailPointsFrame> readRailPointsFile(const std::filesystem::path& file);
+
 }  // namespace metroloc

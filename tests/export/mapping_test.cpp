@@ -1,0 +1,204 @@
+// pipeline/mapping: the trajectory sampler, the voxel grid, the outlier filters, the tiles.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "mapping/outlier_filter.h"
+#include "mapping/tiled_accumulator.h"
+#include "mapping/trajectory_sampler.h"
+#include "mapping/voxel_grid.h"
+
+using namespace metroloc::mapping;
+
+namespace {
+
+Eigen::Isometry3d pose(double x, double y, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(x, y, 0.0);
+  return T;
+}
+
+}  // namespace
+
+TEST(TrajectorySampler, InterpolatesPoseAndChainage) {
+  // 10 m east in 1 s, then 10 m north in 1 s, turning by 90 degrees.
+  const TrajectorySampler s({0.0, 1.0, 2.0}, {pose(0, 0, 0), pose(10, 0, 0), pose(10, 10, M_PI / 2)});
+  EXPECT_DOUBLE_EQ(s.length(), 20.0);
+  const auto T = s.at(1.5, 2.0);
+  ASSERT_TRUE(T);
+  EXPECT_NEAR((T->translation() - Eigen::Vector3d(10, 5, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(T->linear()).angle(), M_PI / 4, 1e-12);
+  EXPECT_DOUBLE_EQ(s.chainageAt(0.25), 2.5);
+  EXPECT_DOUBLE_EQ(s.chainageAt(1.5), 15.0);
+  EXPECT_DOUBLE_EQ(s.chainageAt(-1.0), 0.0);
+  EXPECT_DOUBLE_EQ(s.chainageAt(9.0), 20.0);
+  EXPECT_NEAR((s.positionAtChainage(12.0) - Eigen::Vector3d(10, 2, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((s.directionAtChainage(5.0) - Eigen::Vector3d::UnitX()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((s.directionAtChainage(15.0) - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-12);
+  // Outside the span, and in a hole longer than the allowed gap.
+  EXPECT_FALSE(s.at(-0.001, 2.0));
+  EXPECT_FALSE(s.at(2.001, 2.0));
+  EXPECT_FALSE(s.at(0.5, 0.5));
+  EXPECT_THROW(TrajectorySampler({0.0, 0.0}, {pose(0, 0, 0), pose(1, 0, 0)}), std::invalid_argument);
+  EXPECT_THROW(TrajectorySampler({0.0}, {pose(0, 0, 0)}), std::invalid_argument);
+}
+
+TEST(VoxelGrid, KeepsMeansCountsTimesPerVoxel) {
+  VoxelGrid g(0.02);
+  // Three points in the voxel [0, 0.02)^3, one in the voxel below zero on x.
+  g.add({0.001, 0.002, 0.003}, 10.0f, 5.0, 1.0f, true);
+  g.add({0.011, 0.012, 0.013}, 20.0f, 3.0, 2.0f, false);
+  g.add({0.019, 0.019, 0.019}, 30.0f, 7.0, 3.0f, true);
+  g.add({-0.005, 0.0, 0.0}, 1.0f, 1.0, 0.0f, false);
+  EXPECT_EQ(g.points(), 4u);
+  EXPECT_EQ(g.voxels(), 2u);
+  auto v = g.take();
+  ASSERT_EQ(v.size(), 2u);
+  std::sort(v.begin(), v.end(), [](const MapVoxel& a, const MapVoxel& b) { return a.count > b.count; });
+  EXPECT_EQ(v[0].count, 3u);
+  EXPECT_EQ(v[0].rail, 2u);
+  EXPECT_NEAR(v[0].p.x(), (0.001 + 0.011 + 0.019) / 3, 1e-7);
+  EXPECT_NEAR(v[0].p.y(), (0.002 + 0.012 + 0.019) / 3, 1e-7);
+  EXPECT_NEAR(v[0].p.z(), (0.003 + 0.013 + 0.019) / 3, 1e-7);
+  EXPECT_FLOAT_EQ(v[0].intensity, 20.0f);
+  EXPECT_FLOAT_EQ(v[0].chainage_m, 2.0f);
+  EXPECT_DOUBLE_EQ(v[0].t_first_s, 3.0);
+  EXPECT_DOUBLE_EQ(v[0].t_last_s, 7.0);
+  EXPECT_NEAR(v[1].p.x(), -0.005, 1e-7);
+  EXPECT_EQ(g.voxels(), 0u);
+  // Beyond +-2^20 voxels: refused and counted.
+  g.add({30000.0, 0.0, 0.0}, 0.0f, 0.0, 0.0f, false);
+  EXPECT_EQ(g.outOfRange(), 1u);
+  EXPECT_EQ(g.voxels(), 0u);
+  EXPECT_THROW(VoxelGrid(0.0), std::invalid_argument);
+}
+
+TEST(VoxelGrid, BatchEqualsSingleAndGrowsPastManyVoxels) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-50.0, 50.0);
+  std::vector<PointSample> pts;
+  for (int i = 0; i < 300000; ++i) pts.push_back({{u(rng), u(rng), 0.01 * u(rng)}, double(i), 1.0f, 0.0f, false});
+  pts.push_back(pts.front());  // one voxel twice
+  VoxelGrid a(0.05, 16), b(0.05, 16);
+  for (const auto& q : pts) a.add(q.p, q.intensity, q.t_s, q.chainage_m, q.rail);
+  b.add(pts.data(), pts.size());
+  EXPECT_EQ(a.voxels(), b.voxels());
+  EXPECT_EQ(b.points(), pts.size());
+  auto va = a.take(), vb = b.take();
+  auto byPos = [](const MapVoxel& x, const MapVoxel& y) { return std::tie(x.p.x(), x.p.y(), x.p.z()) < std::tie(y.p.x(), y.p.y(), y.p.z()); };
+  std::sort(va.begin(), va.end(), byPos);
+  std::sort(vb.begin(), vb.end(), byPos);
+  ASSERT_EQ(va.size(), vb.size());
+  for (std::size_t i = 0; i < va.size(); ++i) ASSERT_EQ(va[i].p, vb[i].p);
+}
+
+// A plane of voxels 2 cm apart with noise, and lone voxels off it: the radius filter removes the
+// lone ones and nothing of the plane; the statistical filter removes the few far ones.
+TEST(OutlierFilter, RemovesLoneVoxelsKeepsTheSurface) {
+  std::vector<MapVoxel> v;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, 0.003);
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 200; ++j) {
+      MapVoxel m;
+      m.p = Eigen::Vector3d(0.02 * i, 0.02 * j, n(rng));
+      m.count = 1;
+      v.push_back(m);
+    }
+  const std::size_t surface = v.size();
+  std::uniform_real_distribution<double> u(0.2, 3.8);
+  for (int k = 0; k < 100; ++k) {
+    MapVoxel m;
+    m.p = Eigen::Vector3d(u(rng), u(rng), 0.3 + 0.5 * k / 100.0);  // far above the plane, > 5 cm apart
+    m.count = 9;
+    v.push_back(m);
+  }
+  OutlierFilterConfig c;
+  c.radius_m = 0.05;
+  c.radius_min_neighbors = 2;
+  c.statistical_k = 0;
+  auto a = v;
+  const auto r = filterOutliers(a, c);
+  EXPECT_EQ(r.input, surface + 100);
+  EXPECT_EQ(r.removed_radius, 100u);
+  EXPECT_EQ(r.removed_statistical, 0u);
+  ASSERT_EQ(a.size(), surface);
+  for (const auto& m : a) EXPECT_EQ(m.count, 1u);  // every lone voxel gone, order kept
+  EXPECT_DOUBLE_EQ(a.front().p.x(), 0.0);
+
+  // Statistical alone: the lone voxels have no neighbour within the radius (mean distance = radius),
+  // far above the plane's mean.
+  c.radius_min_neighbors = 0;
+  c.statistical_k = 8;
+  c.statistical_std_ratio = 3.0;
+  auto b = v;
+  const auto s = filterOutliers(b, c);
+  EXPECT_EQ(s.removed_radius, 0u);
+  EXPECT_GE(s.removed_statistical, 100u);
+  for (const auto& m : b) ASSERT_LT(m.p.z(), 0.2);
+  // Of the surface only voxels of its outermost row go (they have fewer neighbours within the
+  // radius, padded with the radius): every interior voxel stays.
+  std::size_t interior = 0;
+  for (const auto& m : b) interior += m.p.x() > 0.01 && m.p.x() < 3.97 && m.p.y() > 0.01 && m.p.y() < 3.97;
+  EXPECT_EQ(interior, 198u * 198u);
+  EXPECT_LE(s.removed_statistical, 100u + 4 * 200);
+
+  // Off: nothing removed.
+  c.radius_min_neighbors = 0;
+  c.statistical_k = 0;
+  auto d = v;
+  EXPECT_EQ(filterOutliers(d, c).kept(), v.size());
+  c.radius_m = 0;
+  EXPECT_THROW(filterOutliers(d, c), std::invalid_argument);
+}
+
+TEST(OutlierFilter, RadiusCountIsExactAcrossCells) {
+  // Points on a line 1 cm apart: each has exactly 2 * 4 = 8 neighbours within 4.5 cm (the ends fewer).
+  std::vector<MapVoxel> v;
+  for (int i = 0; i < 1000; ++i) {
+    MapVoxel m;
+    m.p = Eigen::Vector3d(-5.0 + 0.01 * i, 0.013, -0.007);
+    v.push_back(m);
+  }
+  OutlierFilterConfig c;
+  c.radius_m = 0.045;
+  c.radius_min_neighbors = 8;
+  c.statistical_k = 0;
+  auto a = v;
+  const auto r = filterOutliers(a, c);
+  EXPECT_EQ(r.removed_radius, 8u);  // 4 at each end have fewer than 8
+  c.radius_min_neighbors = 9;
+  a = v;
+  EXPECT_EQ(filterOutliers(a, c).removed_radius, v.size());
+}
+
+TEST(TiledAccumulator, TilesByChainageWithOverlap) {
+  TiledAccumulator acc(0.1, 100.0, 2.0, 340.0);  // 3 tiles: the last takes the 40 m remainder
+  EXPECT_EQ(acc.tileCount(), 3);
+  EXPECT_DOUBLE_EQ(acc.range(2).begin_m, 200.0);
+  EXPECT_DOUBLE_EQ(acc.range(2).end_m, 340.0);
+  EXPECT_EQ(TiledAccumulator(0.1, 100.0, 2.0, 360.0).tileCount(), 4);
+  auto point = [](double s) { return PointSample{{s, 0.0, 0.0}, s, 1.0f, float(s), false}; };
+  acc.add({point(50.0), point(99.0), point(101.0), point(150.0), point(250.0), point(-3.0), point(400.0)});
+  // 99 and 101 are in the overlap of tiles 0 and 1.
+  auto done = acc.finishBelow(101.0);  // tile 0's extended range ends at 102: not yet
+  EXPECT_TRUE(done.empty());
+  done = acc.finishBelow(102.5);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].range.index, 0);
+  EXPECT_EQ(done[0].points, 4u);  // -3 (clamped), 50, 99, 101
+  std::vector<double> s;
+  for (const auto& m : done[0].voxels) s.push_back(m.chainage_m);
+  std::sort(s.begin(), s.end());
+  EXPECT_EQ(s, (std::vector<double>{-3.0, 50.0, 99.0, 101.0}));
+  // A point for the finished tile: dropped and counted.
+  acc.add({point(10.0)});
+  EXPECT_EQ(acc.latePoints(), 1u);
+  done = acc.finishAll();
+  ASSERT_EQ(done.size(), 2u);
+  EXPECT_EQ(done[0].points, 3u);  // 99, 101, 150
+  EXPECT_EQ(done[1].points, 2u);  // 250, 400 (beyond the end: the last tile)
+  EXPECT_THROW(TiledAccumulator(0.1, 100.0, 60.0, 340.0), std::invalid_argument);
+}
