@@ -193,6 +193,7 @@ MapAccuracy mapAccuracy(const std::vector<Eigen::Vector3d>& p_world_map, sim::Sc
   for (double d : distance_m) {
     if (std::isfinite(d)) sum += d;
     else ++out.points_beyond_search;
+    if (d <= config.completeness_radius_m) ++out.points_within_radius;
   }
   const std::size_t near = n - out.points_beyond_search;
   out.mean_m = near ? sum / static_cast<double>(near) : 0.0;

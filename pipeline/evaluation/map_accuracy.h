@@ -53,6 +53,7 @@ struct MapAccuracy {
   std::size_t points_beyond_search = 0;   // no true surface within search_radius_m
   std::optional<double> median_m, p95_m, p99_m, max_m;  // over all points; unset if beyond the search radius
   double mean_m = 0.0;                    // of the points within the search radius
+  std::size_t points_within_radius = 0;   // within completeness_radius_m of a true surface
   // Completeness.
   double chainage_begin_m = 0.0, chainage_end_m = 0.0;  // the surfaces sampled (the views' span and the reach)
   std::size_t views = 0;                  // LiDAR poses used after thinning

@@ -13,6 +13,7 @@
 #include "evaluation/error_statistics.h"
 #include "evaluation/pose_interpolation.h"
 #include "formats/ingest/reader.h"
+#include "formats/odometry/feature_records.h"
 #include "formats/rig.h"
 #include "formats/trajectory/tum.h"
 #include "map_tiles.h"
@@ -243,16 +244,16 @@ class RunEvaluation {
     if (!truth_) return unavailable("no truth (see truth.reason)");
     for (const char* f : {"scenario.yaml", "summary.json"})
       if (!fs::is_regular_file(run_ / "truth" / f)) return unavailable(std::string("truth/") + f + ": missing (the scene cannot be rebuilt)");
-    if (!fs::is_regular_file(run_ / "export" / "export.json")) return unavailable("export/export.json: missing");
-    record("export/export.json");
+    if (!fs::is_regular_file(run_ / "export" / "map.json")) return unavailable("export/map.json: missing");
+    record("export/map.json");
     record("truth/scenario.yaml");
     record("ingest/rig.yaml");
 
     // The map in the truth's ENU.
     const ExportedMap map = readExportedMap(run_ / "export", truth_->origin);
-    if (map.tiles.empty()) return unavailable("export/las/: no *.las tile");
-    for (const auto& t : map.tiles) record(fs::path("export") / "las" / t.filename());
-    spdlog::info("map: {} points in {} tiles", map.p_enu.size(), map.tiles.size());
+    if (map.tiles.empty()) return unavailable("export/map.json: no LAS tile");
+    for (const auto& t : map.tiles) record(fs::relative(t, run_));
+    spdlog::info("map: {} points in {} tiles ({} overlap copies skipped)", map.p_enu.size(), map.tiles.size(), map.overlap_skipped);
 
     // The scene, rebuilt from the scenario the run was simulated from.
     const fs::path summary = run_ / "truth" / "summary.json";
@@ -285,9 +286,12 @@ class RunEvaluation {
     return {{"available", true},
             {"tiles", map.tiles.size()},
             {"points", a.points},
+            {"overlap_points_skipped", map.overlap_skipped},
             {"distance_m", {{"median", optionalNumber(a.median_m)}, {"p95", optionalNumber(a.p95_m)}, {"p99", optionalNumber(a.p99_m)},
                             {"max", optionalNumber(a.max_m)}, {"mean_within_search", a.mean_m},
-                            {"search_radius_m", config_.map.search_radius_m}, {"points_beyond_search", a.points_beyond_search}}},
+                            {"search_radius_m", config_.map.search_radius_m}, {"points_beyond_search", a.points_beyond_search},
+                            {"within_radius", {{"radius_m", config_.map.completeness_radius_m}, {"points", a.points_within_radius},
+                                               {"share", a.points ? json(double(a.points_within_radius) / double(a.points)) : json(nullptr)}}}}},
             {"completeness", {{"value", a.completeness}, {"radius_m", config_.map.completeness_radius_m},
                               {"visible_area_m2", a.visible_area_m2}, {"samples", a.samples}, {"visible_samples", a.visible_samples},
                               {"covered_samples", a.covered_samples}, {"views", a.views},

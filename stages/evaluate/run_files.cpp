@@ -104,34 +104,6 @@ std::vector<std::uint8_t> LidarLabelsFile::labels(std::size_t frame) {
   return out;
 }
 
-std::vector<RailPointsFrame> readRailPointsFile(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot open");
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  static const char kMagic[8] = {'M', 'L', 'R', 'A', 'I', 'L', '1', '\0'};
-  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) throw InputError(file.string() + ": magic: not MLRAIL1");
-  std::vector<RailPointsFrame> frames;
-  std::size_t pos = 8;
-  while (pos < bytes.size()) {
-    if (bytes.size() - pos < 24) throw InputError(fmt::format("{}: frame {}: truncated header", file.string(), frames.size()));
-    RailPointsFrame f;
-    std::memcpy(&f.t_start_s, &bytes[pos], 8);
-    std::memcpy(&f.frame_index, &bytes[pos + 8], 4);
-    std::memcpy(&f.n_left, &bytes[pos + 12], 4);
-    std::memcpy(&f.n_right, &bytes[pos + 16], 4);
-    pos += 24;
-    const std::uint64_t n = std::uint64_t{f.n_left} + f.n_right;
-    if ((bytes.size() - pos) / 4 < n)
-      throw InputError(fmt::format("{}: frame {}: n_left + n_right {}: the file ends first", file.string(), frames.size(), n));
-    f.indices.resize(n);
-    std::memcpy(f.indices.data(), &bytes[pos], 4 * n);
-    pos += 4 * n;
-    if (!std::isfinite(f.t_start_s)) throw InputError(fmt::format("{}: frame {}: t_start_s: not finite", file.string(), frames.size()));
-    frames.push_back(std::move(f));
-  }
-  return frames;
-}
-
 DegeneracyColumns readDegeneracyColumns(const fs::path& file) {
   const nlohmann::json doc = readJsonFile(file);
   if (!doc.is_object() || !doc.contains("columns") || !doc["columns"].is_object())

@@ -1,7 +1,6 @@
 #pragma once
 // The run-folder files metroloc-evaluate reads besides trajectories: georef.json and
-// truth/origin.json, truth/track.txt, truth/lidar_labels.bin, odometry/rail_points.bin,
-// odometry/diagnostics.json and the stage manifests. Malformed files throw InputError naming the
+// truth/origin.json, truth/track.txt, truth/lidar_labels.bin, odometry/diagnostics.json and the stage manifests. Malformed files throw InputError naming the
 // file and the field (exit 3).
 #include <cstdint>
 #include <cstdio>
@@ -55,17 +54,6 @@ class LidarLabelsFile {
   std::vector<std::uint32_t> count_;
   std::vector<std::uint64_t> offset_;
 };
-
-// odometry/rail_points.bin (formats/odometry/feature_records.h): "MLRAIL1\0", then per frame a
-// 24-byte header (f64 t_start_s, u32 frame_index, u32 n_left, u32 n_right, u32 reserved) and
-// n_left + n_right u32 point indices, left rail first.
-struct RailPointsFrame {
-  double t_start_s = 0.0;
-  std::uint32_t frame_index = 0;
-  std::uint32_t n_left = 0, n_right = 0;
-  std::vector<std::uint32_t> indices;
-};
-std::vector<RailPointsFrame> readRailPointsFile(const std::filesystem::path& file);
 
 // odometry/diagnostics.json: {"frames": N, "columns": {"t_s": [...], "degenerate": [...], ...}}.
 struct DegeneracyColumns {

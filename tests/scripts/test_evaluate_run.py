@@ -310,6 +310,10 @@ class EvaluateRun(TmpCase):
         self.assertEqual(m["points"], json.loads(r.stdout)["points"])
         d = m["distance_m"]
         self.assertEqual(d["points_beyond_search"], 0)
+        # 1 cm noise: every point within 5 cm of the surface (a 5 sigma tail has 6e-7 of them).
+        self.assertEqual(d["within_radius"]["radius_m"], 0.05)
+        self.assertGreater(d["within_radius"]["share"], 0.9999)
+        self.assertEqual(m["overlap_points_skipped"], 0)
         self.assertAlmostEqual(d["median"] / 0.00674, 1.0, delta=0.08)
         self.assertAlmostEqual(d["p95"] / 0.0196, 1.0, delta=0.08)
         self.assertAlmostEqual(d["p99"] / 0.02576, 1.0, delta=0.1)
@@ -320,7 +324,7 @@ class EvaluateRun(TmpCase):
         self.assertIn("completeness 0.9", out.stdout)
         # Only half the tile's points (every other one): coverage falls as the density halves,
         # to about 1 - exp(-150 pi 0.0024) = 0.68.
-        data = bytearray((run / "export" / "las" / "tile_000.las").read_bytes())
+        data = bytearray((run / "export" / "tiles" / "tile_0000.las").read_bytes())
         offset, n = struct.unpack_from("<I", data, 96)[0], struct.unpack_from("<Q", data, 247)[0]
         rec = struct.unpack_from("<H", data, 105)[0]
         keep = bytearray(data[:offset])
@@ -328,7 +332,7 @@ class EvaluateRun(TmpCase):
             keep += data[offset + i * rec: offset + (i + 1) * rec]
         struct.pack_into("<Q", keep, 247, (n + 1) // 2)
         struct.pack_into("<Q", keep, 255, (n + 1) // 2)  # points by return: all first returns
-        (run / "export" / "las" / "tile_000.las").write_bytes(bytes(keep))
+        (run / "export" / "tiles" / "tile_0000.las").write_bytes(bytes(keep))
         half, _ = self.evaluate(run)
         self.assertAlmostEqual(half["map"]["completeness"]["value"], 0.68, delta=0.05)
         self.assertAlmostEqual(half["map"]["distance_m"]["median"], d["median"], delta=0.0005)

@@ -2,7 +2,7 @@
 // map test: points sampled on the true surfaces (rebuilt from RUN/truth/scenario.yaml) along the
 // driven stretch, within MAX_LATERAL_M of the track centre line, moved by isotropic Gaussian noise
 // of SIGMA_M per axis, in an ENU frame at another origin (as refine's is), written as one LAS 1.4
-// tile in UTM with export/export.json and a minimal manifest. Prints {"points": N}.
+// tile in UTM (export/tiles/tile_0000.las) with export/map.json and a minimal manifest. Prints {"points": N}.
 //   map_fixture RUN SIGMA_M DENSITY_PER_M2 MAX_LATERAL_M
 #include <cstdio>
 #include <fstream>
@@ -70,20 +70,23 @@ int main(int argc, char** argv) {
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], q[a]);
 
   const fs::path out = run / "export";
-  fs::create_directories(out / "las");
+  fs::create_directories(out / "tiles");
   LasWriterOptions o;
   o.offset = lasOffsetBelow(lo);
   o.wkt = map_frame.wkt();
-  LasWriter writer(out / "las" / "tile_000.las", o);
+  LasWriter writer(out / "tiles" / "tile_0000.las", o);
   for (const auto& q : projected) {
     LasPoint pt;
     pt.x = q.x(), pt.y = q.y(), pt.z = q.z();
     writer.add(pt);
   }
   writer.close();
-  const nlohmann::json meta = {{"origin", {{"lat_deg", map_origin.lat_deg}, {"lon_deg", map_origin.lon_deg}, {"h_m", map_origin.h_m}}},
-                               {"crs", "utm"}, {"geoid", ""}};
-  std::ofstream(out / "export.json") << meta.dump(2) << "\n";
+  // The fields of map.json evaluate reads (output_schema/export_map.schema.json has them all).
+  const nlohmann::json meta = {
+      {"frame", {{"origin", {{"lat_deg", map_origin.lat_deg}, {"lon_deg", map_origin.lon_deg}, {"h_m", map_origin.h_m}}}}},
+      {"crs", {{"spec", "utm"}, {"geoid", ""}}},
+      {"tiles", {{{"name", "tile_0000"}, {"files", {{"las", {{"path", "tiles/tile_0000.las"}}}}}}}}};
+  std::ofstream(out / "map.json") << meta.dump(2) << "\n";
   const nlohmann::json manifest = {
       {"schema", "metroloc.manifest/1"}, {"stage", "export"}, {"tool", {{"name", "metroloc-export"}, {"version", "0.0.1"}, {"git_revision", "fixture"}}},
       {"host", "test"}, {"config", nlohmann::json::object()}, {"config_sha256", std::string(64, '0')}, {"inputs", nlohmann::json::array()},
