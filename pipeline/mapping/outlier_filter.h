@@ -6,8 +6,8 @@
 //
 //  - radius: a voxel with fewer than `radius_min_neighbors` other voxels within `radius_m` is an
 //    outlier (range noise leaves lone voxels off the surfaces);
-//  - statistical: each voxel's mean distance to its `statistical_k` nearest voxels (searched
-//    within the 27 cells, i.e. at least radius_m; a missing neighbour counts as radius_m), and a
+//  - statistical: each voxel's mean distance to its `statistical_k` nearest voxels within
+//    radius_m (a missing neighbour counts as radius_m: PCL searches without a bound), and a
 //    voxel whose mean is above mean + statistical_std_ratio * standard deviation (over all the
 //    voxels) is an outlier.
 //
@@ -22,7 +22,7 @@ namespace metroloc::mapping {
 
 struct OutlierFilterConfig {
   double radius_m = 0.1;
-  int radius_min_neighbors = 3;   // 0: radius filter off
+  int radius_min_neighbors = 2;   // 0: radius filter off
   int statistical_k = 8;          // 0: statistical filter off
   double statistical_std_ratio = 3.0;
 };

@@ -1,5 +1,6 @@
 #include "mapping/voxel_grid.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -118,7 +119,10 @@ std::vector<MapVoxel> VoxelGrid::take() {
     const double iz = double(std::int64_t(s.key & m) - kVoxelKeyBias);
     const double n = s.count;
     MapVoxel v;
-    v.p = Eigen::Vector3d(ix * leaf_ + s.sx / n, iy * leaf_ + s.sy / n, iz * leaf_ + s.sz / n);
+    // The mean offset, kept inside the voxel (float sums may round up to the leaf itself).
+    auto inside = [&](double sum) { return std::clamp(sum / n, 0.0, leaf_ * (1.0 - 1e-9)); };
+    v.p = Eigen::Vector3d(ix * leaf_ + inside(s.sx), iy * leaf_ + inside(s.sy), iz * leaf_ + inside(s.sz));
+    v.ijk = Eigen::Vector3i(int(ix), int(iy), int(iz));
     v.intensity = static_cast<float>(s.s_intensity / n);
     v.chainage_m = static_cast<float>(s.s_chainage / n);
     v.count = s.count;

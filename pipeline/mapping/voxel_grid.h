@@ -20,7 +20,8 @@ namespace metroloc::mapping {
 
 // One voxel of the finished map.
 struct MapVoxel {
-  Eigen::Vector3d p;          // mean position of its points (the grid's world frame)
+  Eigen::Vector3d p;          // mean position of its points (the grid's world frame), inside the voxel
+  Eigen::Vector3i ijk;        // the voxel: [ijk, ijk + 1) * leaf
   float intensity = 0.0f;     // mean intensity
   float chainage_m = 0.0f;    // mean chainage of its points, relative to the grid's chainage reference
   std::uint32_t count = 0;    // points

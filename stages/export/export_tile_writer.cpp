@@ -185,7 +185,7 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
     m.classification.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       for (int a = 0; a < 3; ++a) {
-        m.ijk[i][a] = static_cast<std::int32_t>(std::floor(v[i].p[a] / config.leaf_m));
+        m.ijk[i][a] = v[i].ijk[a];
         m.points[i][a] = v[i].p[a];
       }
       m.density[i] = static_cast<float>(v[i].count);
