@@ -88,13 +88,9 @@ refine:
   # Use the wheel odometer as a speed factor with an estimated scale.
   use_wheel_odometer: false
   # Outer rounds of landmark re-association and solving.
-  outer_rounds: 4
-  # Levenberg-Marquardt iterations per outer round (a round stops earlier when it converges).
-  max_iterations: 40
-  # Linear solver, both on SuiteSparse CHOLMOD: sparse_schur (landmarks eliminated first, the
-  # keyframes' reduced system factored) or sparse_normal_cholesky (the whole normal equations).
-  # The same solution; the Schur form was 10x faster per iteration on exp2 (docs/REFINE.md).
-  linear_solver: sparse_schur
+  outer_rounds: 3
+  # Levenberg-Marquardt iterations per outer round.
+  max_iterations: 15
   # Without an RTK fix the refinement stops with an error; true: refine in the odometry's own
   # frame (its first pose held), not georeferenced.
   allow_unanchored: false
@@ -107,10 +103,6 @@ refine:
   rail_voxel_m: 2.0
   # Keyframes that must see a landmark for it to be used.
   min_observations: 3
-  # A landmark keeps the observations of at most this many consecutive keyframes (around the
-  # median of those that saw it; 0: all): the normal equations' fill is the band of keyframes that
-  # share landmarks, so this bounds the solver's time and memory per keyframe.
-  max_landmark_span_keyframes: 30
   # A merged plane landmark thicker than this (m, sqrt of its smallest eigenvalue) is not a plane;
   # a merged rail piece wider than this (m) is not a line.
   max_plane_thickness_m: 0.04
