@@ -27,13 +27,23 @@ TileRange TiledAccumulator::range(int tile) const {
   return r;
 }
 
+std::map<int, std::unique_ptr<VoxelGrid>>::iterator TiledAccumulator::gridOf(int tile) {
+  auto it = open_.find(tile);
+  if (it != open_.end()) return it;
+  if (!spare_.empty()) {
+    it = open_.emplace(tile, std::move(spare_.back())).first;
+    spare_.pop_back();
+    return it;
+  }
+  return open_.emplace(tile, std::make_unique<VoxelGrid>(leaf_, expected_voxels_)).first;
+}
+
 void TiledAccumulator::addTo(int tile, const Eigen::Vector3d& p, float intensity, double t_s, double s_m, bool rail) {
   if (finished_[tile]) {
     ++late_;
     return;
   }
-  auto it = open_.find(tile);
-  if (it == open_.end()) it = open_.emplace(tile, std::make_unique<VoxelGrid>(leaf_, expected_voxels_)).first;
+  auto it = gridOf(tile);
   it->second->add(p, intensity, t_s, static_cast<float>(s_m - tile * length_), rail);
 }
 
@@ -63,9 +73,7 @@ void TiledAccumulator::add(const std::vector<PointSample>& points) {
       late_ += b.size();
       continue;
     }
-    auto it = open_.find(tile);
-    if (it == open_.end()) it = open_.emplace(tile, std::make_unique<VoxelGrid>(leaf_, expected_voxels_)).first;
-    it->second->add(b.data(), b.size());
+    gridOf(tile)->second->add(b.data(), b.size());
   }
 }
 
@@ -79,6 +87,7 @@ FinishedTile TiledAccumulator::finish(int tile) {
     expected_voxels_ = std::max<std::size_t>(expected_voxels_, it->second->voxels() + it->second->voxels() / 4);
     f.voxels = it->second->take();
     for (auto& v : f.voxels) v.chainage_m += static_cast<float>(f.range.begin_m);
+    if (spare_.size() < 2) spare_.push_back(std::move(it->second));  // its table serves a later tile
     open_.erase(it);
   }
   finished_[tile] = true;
@@ -106,6 +115,7 @@ std::vector<FinishedTile> TiledAccumulator::finishAll() {
 std::size_t TiledAccumulator::openMemoryBytes() const {
   std::size_t b = 0;
   for (const auto& [k, g] : open_) b += g->memoryBytes();
+  for (const auto& g : spare_) b += g->memoryBytes();
   return b;
 }
 

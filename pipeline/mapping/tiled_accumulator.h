@@ -49,11 +49,13 @@ class TiledAccumulator {
 
   std::uint64_t latePoints() const { return late_; }
   std::size_t openTiles() const { return open_.size(); }
+  // The voxel tables of the open tiles and the spare ones kept for reuse.
   std::size_t openMemoryBytes() const;
 
  private:
   void addTo(int tile, const Eigen::Vector3d& p, float intensity, double t_s, double s_m, bool rail);
   FinishedTile finish(int tile);
+  std::map<int, std::unique_ptr<VoxelGrid>>::iterator gridOf(int tile);
   double leaf_, length_, overlap_, line_;
   int tiles_;
   std::map<int, std::unique_ptr<VoxelGrid>> open_;
@@ -61,6 +63,7 @@ class TiledAccumulator {
   std::uint64_t late_ = 0;
   std::size_t expected_voxels_ = 1 << 20;
   std::map<int, std::vector<PointSample>> batches_;
+  std::vector<std::unique_ptr<VoxelGrid>> spare_;  // emptied grids of finished tiles, reused
 };
 
 }  // namespace metroloc::mapping

@@ -112,8 +112,10 @@ std::vector<MapVoxel> VoxelGrid::take() {
   std::vector<MapVoxel> out;
   out.reserve(size_);
   constexpr std::uint64_t m = (std::uint64_t(1) << kVoxelKeyBits) - 1;
-  for (const Slot& s : slots_) {
-    if (s.key == 0) continue;
+  for (Slot& slot : slots_) {
+    if (slot.key == 0) continue;
+    const Slot s = slot;
+    slot = Slot{};  // cleared while in the cache: the table is reused as it is
     const double ix = double(std::int64_t((s.key >> (2 * kVoxelKeyBits)) & m) - kVoxelKeyBias);
     const double iy = double(std::int64_t((s.key >> kVoxelKeyBits) & m) - kVoxelKeyBias);
     const double iz = double(std::int64_t(s.key & m) - kVoxelKeyBias);
@@ -131,9 +133,9 @@ std::vector<MapVoxel> VoxelGrid::take() {
     v.t_last_s = s.t_last;
     out.push_back(v);
   }
-  slots_ = HugePageArray<Slot>(1024);
-  mask_ = slots_.size() - 1;
   size_ = 0;
+  points_ = 0;
+  out_of_range_ = 0;
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include "formats/draco/draco_writer.h"
 #include "formats/las/las_writer.h"
@@ -116,97 +117,120 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
   t0 = Clock::now();
   const double gps = config.gps_time.offset_s;
 
-  if (config.formats.count("las")) {
-    const fs::path file = config.tiles_dir / (std::string(name) + ".las");
-    LasWriterOptions o;
-    o.offset = lasOffsetBelow(lo);
-    o.wkt = geo.wkt();
-    o.gps_time_type = config.gps_time.adjusted_standard ? LasGpsTimeType::kAdjustedStandardGps : LasGpsTimeType::kWeekTime;
-    o.system_identifier = "metroloc map";
-    o.generating_software = "metroloc-export";
-    if (!lasExtentFits(lo, hi, o.scale, o.offset)) throw std::runtime_error(file.string() + ": the tile does not fit LAS int32 records at 1 mm");
-    LasWriter w(file, o);
-    for (std::size_t i = 0; i < n; ++i) {
-      LasPoint p;
-      p.x = projected[i].x(), p.y = projected[i].y(), p.z = projected[i].z();
-      p.intensity = intensityOf(v[i]);
-      p.classification = classOf(v[i]);
-      if (!core[i]) p.classification_flags = LasClassificationFlag::kOverlap;
-      p.user_data = static_cast<std::uint8_t>(std::min<std::uint32_t>(v[i].count, 255));
-      p.gps_time_s = v[i].t_first_s + gps;
-      w.add(p);
-    }
-    w.close();
-    files["las"] = fileEntry(file, fs::path("tiles") / file.filename());
-    files["las"]["scale"] = vec(o.scale);
-    files["las"]["offset"] = vec(o.offset);
-    files["las"]["point_format"] = 6;
-  }
-
-  if (config.formats.count("draco")) {
-    const fs::path file = config.tiles_dir / (std::string(name) + ".drc");
-    const std::array<double, 3> origin{std::floor(lo[0]), std::floor(lo[1]), std::floor(lo[2])};
-    DracoPointCloud c;
-    c.xyz.resize(3 * n);
-    c.intensity.resize(n);
-    c.classification.resize(n);
-    double extent = 0, max_abs = 0;
-    for (int a = 0; a < 3; ++a) extent = std::max(extent, hi[a] - lo[a]), max_abs = std::max(max_abs, hi[a] - origin[a]);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (int a = 0; a < 3; ++a) c.xyz[3 * i + a] = static_cast<float>(projected[i][a] - origin[a]);
-      c.intensity[i] = intensityOf(v[i]);
-      c.classification[i] = classOf(v[i]);
-    }
-    DracoWriteOptions o;
-    o.position_bits = dracoPositionBitsFor(extent, max_abs, config.draco_max_error_m);
-    o.compression_level = config.draco_compression_level;
-    o.string_metadata = {{"crs_wkt", geo.wkt()}, {"crs_name", geo.crs().name}, {"tile", name},
-                         {"frame", "projected CRS minus origin_x/y/z (metres)"}};
-    o.double_metadata = {{"origin_x", origin[0]}, {"origin_y", origin[1]}, {"origin_z", origin[2]},
-                         {"chainage_begin_m", r.begin_m}, {"chainage_end_m", r.end_m}};
-    writeDracoPointCloud(file, c, o);
-    files["drc"] = fileEntry(file, fs::path("tiles") / file.filename());
-    files["drc"]["origin"] = vec(origin);
-    files["drc"]["position_bits"] = o.position_bits;
-    files["drc"]["max_error_m"] = config.draco_max_error_m;
-  }
-
-  if (config.formats.count("vdb")) {
-    const fs::path file = config.tiles_dir / (std::string(name) + ".vdb");
-    VdbMap m;
-    m.voxel_size_m = config.leaf_m;
-    m.point_voxel_size_m = config.vdb_point_voxel_m;
-    m.ijk.resize(n);
-    m.density.resize(n);
-    m.points.resize(n);
-    m.intensity.resize(n);
-    m.count.resize(n);
-    m.gps_time.resize(n);
-    m.classification.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (int a = 0; a < 3; ++a) {
-        m.ijk[i][a] = v[i].ijk[a];
-        m.points[i][a] = v[i].p[a];
+  nlohmann::json las_entry, drc_entry, vdb_entry;
+  auto write_las = [&] {
+    if (config.formats.count("las")) {
+      const fs::path file = config.tiles_dir / (std::string(name) + ".las");
+      LasWriterOptions o;
+      o.offset = lasOffsetBelow(lo);
+      o.wkt = geo.wkt();
+      o.gps_time_type =
+          config.gps_time.adjusted_standard ? LasGpsTimeType::kAdjustedStandardGps : LasGpsTimeType::kWeekTime;
+      o.system_identifier = "metroloc map";
+      o.generating_software = "metroloc-export";
+      if (!lasExtentFits(lo, hi, o.scale, o.offset))
+        throw std::runtime_error(file.string() + ": the tile does not fit LAS int32 records at 1 mm");
+      LasWriter w(file, o);
+      for (std::size_t i = 0; i < n; ++i) {
+        LasPoint p;
+        p.x = projected[i].x(), p.y = projected[i].y(), p.z = projected[i].z();
+        p.intensity = intensityOf(v[i]);
+        p.classification = classOf(v[i]);
+        if (!core[i]) p.classification_flags = LasClassificationFlag::kOverlap;
+        p.user_data = static_cast<std::uint8_t>(std::min<std::uint32_t>(v[i].count, 255));
+        p.gps_time_s = v[i].t_first_s + gps;
+        w.add(p);
       }
-      m.density[i] = static_cast<float>(v[i].count);
-      m.intensity[i] = v[i].intensity;
-      m.count[i] = static_cast<std::int32_t>(v[i].count);
-      m.gps_time[i] = v[i].t_first_s + gps;
-      m.classification[i] = classOf(v[i]);
+      w.close();
+      las_entry = fileEntry(file, fs::path("tiles") / file.filename());
+      las_entry["scale"] = vec(o.scale);
+      las_entry["offset"] = vec(o.offset);
+      las_entry["point_format"] = 6;
     }
-    const auto& o = geo.origin();
-    m.string_metadata = {{"metroloc_frame", "ENU"},
-                         {"metroloc_frame_description",
-                          "world = local east-north-up metres at enu_origin (WGS 84 latitude, longitude, ellipsoidal height)"},
-                         {"projected_crs_wkt", geo.wkt()},
-                         {"tile", name}};
-    m.double_metadata = {{"enu_origin_lat_deg", o.lat_deg}, {"enu_origin_lon_deg", o.lon_deg}, {"enu_origin_h_m", o.h_m},
-                         {"voxel_size_m", config.leaf_m}, {"chainage_begin_m", r.begin_m}, {"chainage_end_m", r.end_m}};
-    writeVdbMap(file, m);
-    files["vdb"] = fileEntry(file, fs::path("tiles") / file.filename());
-    files["vdb"]["frame"] = "ENU";
-    files["vdb"]["grids"] = {"density", "points"};
-  }
+  };
+
+  auto write_draco = [&] {
+    if (config.formats.count("draco")) {
+      const fs::path file = config.tiles_dir / (std::string(name) + ".drc");
+      const std::array<double, 3> origin{std::floor(lo[0]), std::floor(lo[1]), std::floor(lo[2])};
+      DracoPointCloud c;
+      c.xyz.resize(3 * n);
+      c.intensity.resize(n);
+      c.classification.resize(n);
+      double extent = 0, max_abs = 0;
+      for (int a = 0; a < 3; ++a)
+        extent = std::max(extent, hi[a] - lo[a]), max_abs = std::max(max_abs, hi[a] - origin[a]);
+      for (std::size_t i = 0; i < n; ++i) {
+        for (int a = 0; a < 3; ++a) c.xyz[3 * i + a] = static_cast<float>(projected[i][a] - origin[a]);
+        c.intensity[i] = intensityOf(v[i]);
+        c.classification[i] = classOf(v[i]);
+      }
+      DracoWriteOptions o;
+      o.position_bits = dracoPositionBitsFor(extent, max_abs, config.draco_max_error_m);
+      o.compression_level = config.draco_compression_level;
+      o.string_metadata = {{"crs_wkt", geo.wkt()},
+                           {"crs_name", geo.crs().name},
+                           {"tile", name},
+                           {"frame", "projected CRS minus origin_x/y/z (metres)"}};
+      o.double_metadata = {{"origin_x", origin[0]},
+                           {"origin_y", origin[1]},
+                           {"origin_z", origin[2]},
+                           {"chainage_begin_m", r.begin_m},
+                           {"chainage_end_m", r.end_m}};
+      writeDracoPointCloud(file, c, o);
+      drc_entry = fileEntry(file, fs::path("tiles") / file.filename());
+      drc_entry["origin"] = vec(origin);
+      drc_entry["position_bits"] = o.position_bits;
+      drc_entry["max_error_m"] = config.draco_max_error_m;
+    }
+  };
+
+  auto write_vdb = [&] {
+    if (config.formats.count("vdb")) {
+      const fs::path file = config.tiles_dir / (std::string(name) + ".vdb");
+      VdbMap m;
+      m.voxel_size_m = config.leaf_m;
+      m.point_voxel_size_m = config.vdb_point_voxel_m;
+      m.ijk.resize(n);
+      m.density.resize(n);
+      m.points.resize(n);
+      m.intensity.resize(n);
+      m.count.resize(n);
+      m.gps_time.resize(n);
+      m.classification.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        for (int a = 0; a < 3; ++a) {
+          m.ijk[i][a] = v[i].ijk[a];
+          m.points[i][a] = v[i].p[a];
+        }
+        m.density[i] = static_cast<float>(v[i].count);
+        m.intensity[i] = v[i].intensity;
+        m.count[i] = static_cast<std::int32_t>(v[i].count);
+        m.gps_time[i] = v[i].t_first_s + gps;
+        m.classification[i] = classOf(v[i]);
+      }
+      const auto& o = geo.origin();
+      m.string_metadata = {{"metroloc_frame", "ENU"},
+                           {"metroloc_frame_description",
+                            "world = local east-north-up metres at enu_origin "
+                            "(WGS 84 latitude, longitude, ellipsoidal height)"},
+                           {"projected_crs_wkt", geo.wkt()},
+                           {"tile", name}};
+      m.double_metadata = {{"enu_origin_lat_deg", o.lat_deg}, {"enu_origin_lon_deg", o.lon_deg},
+                           {"enu_origin_h_m", o.h_m},         {"voxel_size_m", config.leaf_m},
+                           {"chainage_begin_m", r.begin_m},   {"chainage_end_m", r.end_m}};
+      writeVdbMap(file, m);
+      vdb_entry = fileEntry(file, fs::path("tiles") / file.filename());
+      vdb_entry["frame"] = "ENU";
+      vdb_entry["grids"] = {"density", "points"};
+    }
+  };
+  // The three files are independent: written at the same time (each encoder is
+  // single-threaded).
+  tbb::parallel_invoke(write_las, write_draco, write_vdb);
+  if (!las_entry.is_null()) files["las"] = las_entry;
+  if (!drc_entry.is_null()) files["drc"] = drc_entry;
+  if (!vdb_entry.is_null()) files["vdb"] = vdb_entry;
   totals.write_s += since(t0);
   j["files"] = files;
   return j;
