@@ -15,6 +15,7 @@
 #include "formats/ingest/reader.h"
 #include "formats/odometry/feature_records.h"
 #include "formats/rig.h"
+#include "formats/rig_pose.h"
 #include "formats/trajectory/tum.h"
 #include "map_tiles.h"
 #include "run_files.h"
@@ -81,14 +82,6 @@ double pathLength_m(const PoseTrajectory& t) {
   double L = 0;
   for (std::size_t i = 1; i < t.size(); ++i) L += (t.T_world_body[i].translation() - t.T_world_body[i - 1].translation()).norm();
   return L;
-}
-
-Eigen::Isometry3d imuFromLidar(const Rig& rig) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const auto& q = rig.lidar.T_imu_lidar.rotation_xyzw;
-  T.linear() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().toRotationMatrix();
-  T.translation() = Eigen::Vector3d(rig.lidar.T_imu_lidar.translation_m.data());
-  return T;
 }
 
 json optionalNumber(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
@@ -268,7 +261,7 @@ class RunEvaluation {
     views.horizontal_fov_deg = sc.lidar.fov_h_deg;
     views.vertical_fov_deg = sc.lidar.fov_v_deg;
     views.min_range_m = sc.lidar.min_range_m;
-    const Eigen::Isometry3d T_imu_lidar = imuFromLidar(readRigFile(run_ / "ingest" / "rig.yaml"));
+    const Eigen::Isometry3d T_imu_lidar = isometryOf(readRigFile(run_ / "ingest" / "rig.yaml").lidar.T_imu_lidar);
     const ev::PoseInterpolator truth(truth_->trajectory.stamps_s, truth_->trajectory.T_world_body);
     const IngestReader ingest(run_ / "ingest");
     for (const auto& f : ingest.lidarFrames())
@@ -312,7 +305,7 @@ class RunEvaluation {
     LidarLabelsFile labels(run_ / "truth" / "lidar_labels.bin");
     const IngestReader ingest(run_ / "ingest");
     const auto frames = ingest.lidarFrames();
-    const Eigen::Isometry3d T_imu_lidar = imuFromLidar(readRigFile(run_ / "ingest" / "rig.yaml"));
+    const Eigen::Isometry3d T_imu_lidar = isometryOf(readRigFile(run_ / "ingest" / "rig.yaml").lidar.T_imu_lidar);
     const ev::PoseInterpolator truth(truth_->trajectory.stamps_s, truth_->trajectory.T_world_body);
     const double gap_s = config_.trajectory.max_truth_gap_s;
 

@@ -14,6 +14,7 @@
 #include "formats/ingest/reader.h"
 #include "formats/odometry/feature_records.h"
 #include "formats/rig.h"
+#include "formats/rig_pose.h"
 #include "formats/trajectory/tum.h"
 #include "mapping/tiled_accumulator.h"
 #include "mapping/trajectory_sampler.h"
@@ -82,15 +83,6 @@ ExportConfig exportConfig(const Config& c) {
   if (k.draco_compression_level < 0 || k.draco_compression_level > 10) throw ConfigError("export.draco_compression_level: must be 0..10");
   if (!(k.min_range_m >= 0) || !(k.min_range_m < k.max_range_m)) throw ConfigError("export.min_range_m: must be >= 0 and below max_range_m");
   return k;
-}
-
-Eigen::Isometry3d isometryOf(const RigPose& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond(p.rotation_xyzw[3], p.rotation_xyzw[0], p.rotation_xyzw[1], p.rotation_xyzw[2])
-                   .normalized()
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(p.translation_m[0], p.translation_m[1], p.translation_m[2]);
-  return T;
 }
 
 double jsonNumberOf(const nlohmann::json& j, const char* key, const fs::path& file) {

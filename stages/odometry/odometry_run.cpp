@@ -10,6 +10,7 @@
 #include "formats/ingest/reader.h"
 #include "formats/odometry/feature_records.h"
 #include "formats/rig.h"
+#include "formats/rig_pose.h"
 #include "formats/trajectory/tum.h"
 #include "odometry/imu_rate_trajectory.h"
 #include "odometry/lio_estimator.h"
@@ -66,15 +67,6 @@ LioConfig lioConfig(const Config& c) {
   positive(k.line_sigma_offset_m, "line_sigma_offset_m");
   positive(k.line_sigma_angle_rad, "line_sigma_angle_rad");
   return k;
-}
-
-Eigen::Isometry3d isometryOf(const RigPose& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond(p.rotation_xyzw[3], p.rotation_xyzw[0], p.rotation_xyzw[1], p.rotation_xyzw[2])
-                   .normalized()
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(p.translation_m[0], p.translation_m[1], p.translation_m[2]);
-  return T;
 }
 
 imu::ImuNoise noiseOf(const Rig& rig) {
