@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 #include <pcl/filters/radius_outlier_removal.h>
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/filters/voxel_grid.h>
@@ -49,7 +50,9 @@ const std::vector<Point>& tunnelPoints(std::size_t n) {
   return pts;
 }
 
+// Args: points, filter radius (mm), threads. Items: input points.
 void BM_VoxelizeAndFilter(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(2));
   const auto& pts = tunnelPoints(state.range(0));
   OutlierFilterConfig cfg;
   cfg.radius_m = state.range(1) / 1000.0;
@@ -81,7 +84,9 @@ void BM_VoxelizeOnly(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * pts.size());
 }
 
+// Args: points, filter radius (mm), threads. Items: voxels.
 void BM_FilterOnly(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(2));
   const auto& pts = tunnelPoints(state.range(0));
   VoxelGrid grid(0.02, 1 << 20);
   grid.add(pts.data(), pts.size());
@@ -146,9 +151,12 @@ void BM_PclVoxelGrid(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_VoxelizeAndFilter)->Args({10000000, 100})->Args({10000000, 50})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
-BENCHMARK(BM_VoxelizeOnly)->Args({10000000})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
-BENCHMARK(BM_FilterOnly)->Args({10000000, 100})->Args({10000000, 50})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
-BENCHMARK(BM_PclFilters)->Args({10000000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-BENCHMARK(BM_PclVoxelGrid)->Args({10000000})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+// Real time and the CPU time of all threads (the machine is shared: CPU time shows the work).
+BENCHMARK(BM_VoxelizeAndFilter)->Args({10000000, 100, 2})->Args({10000000, 100, 1})->Args({10000000, 50, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
+BENCHMARK(BM_VoxelizeOnly)->Args({10000000})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
+BENCHMARK(BM_FilterOnly)->Args({10000000, 100, 2})->Args({10000000, 100, 1})->Args({10000000, 50, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
+BENCHMARK(BM_PclFilters)->Args({10000000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(1);
+BENCHMARK(BM_PclVoxelGrid)->Args({10000000})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(1);
 BENCHMARK_MAIN();

@@ -122,42 +122,68 @@ OutlierFilterResult filterOutliers(std::vector<MapVoxel>& voxels, const OutlierF
       if (d2.size() < m + 1) d2.resize(m + 1);
       for (std::uint32_t q = c.begin; q < c.end; ++q) {
         const float px = index.x[q], py = index.y[q], pz = index.z[q];
-        // Distances of the candidates within the radius, compacted without branches.
-        std::size_t within = 0;
+        // Squared distances to every candidate (a loop the compiler vectorizes), and how many are
+        // within the radius.
+        std::size_t within = 0, o = 0;
+        std::size_t off[10];
         for (int d = 0; d < 9; ++d) {
-          const float* cx = index.x.data();
-          const float* cy = index.y.data();
-          const float* cz = index.z.data();
-          for (std::uint32_t j = from[d]; j < to[d]; ++j) {
+          off[d] = o;
+          const float* cx = index.x.data() + from[d];
+          const float* cy = index.y.data() + from[d];
+          const float* cz = index.z.data() + from[d];
+          float* out = d2.data() + o;
+          const std::size_t len = to[d] - from[d];
+          std::size_t w = 0;
+          for (std::size_t j = 0; j < len; ++j) {
             const float ex = cx[j] - px, ey = cy[j] - py, ez = cz[j] - pz;
             const float dd = ex * ex + ey * ey + ez * ez;
-            d2[within] = dd;
-            within += dd <= r2;
+            out[j] = dd;
+            w += dd <= r2 ? 1 : 0;
           }
+          within += w;
+          o += len;
         }
+        off[9] = o;
         // The voxel itself is among them, at distance 0.
         const int neighbours = static_cast<int>(within) - 1;
         radius_out[q] = config.radius_min_neighbors > 0 && neighbours < config.radius_min_neighbors;
         if (k == 0) continue;
-        // The k nearest within the radius, itself (one zero distance) excluded.
+        // The k nearest within the radius, itself (one zero distance) excluded. The candidates come
+        // column by column with the voxel's own column (d = 4) first, so the k-th distance shrinks
+        // early, and blocks of 16 with none below it are skipped in one vectorized test.
         int found = 0;
         bool self = false;
-        for (std::size_t j = 0; j < within; ++j) {
-          const float d = d2[j];
+        float limit = r2;
+        auto take = [&](float d) {
+          if (d > limit) return;
           if (d == 0.0f && !self) {
             self = true;
-            continue;
+            return;
           }
+          int i;
           if (found < k) {
-            int i = found++;
-            while (i > 0 && best[i - 1] > d) best[i] = best[i - 1], --i;
-            best[i] = d;
-          } else if (d < best[k - 1]) {
-            int i = k - 1;
-            while (i > 0 && best[i - 1] > d) best[i] = best[i - 1], --i;
-            best[i] = d;
+            i = found++;
+          } else {
+            if (d >= best[k - 1]) return;
+            i = k - 1;
           }
-        }
+          while (i > 0 && best[i - 1] > d) best[i] = best[i - 1], --i;
+          best[i] = d;
+          if (found == k) limit = best[k - 1];
+        };
+        auto scan = [&](std::size_t a, std::size_t b) {
+          std::size_t j = a;
+          for (; j + 16 <= b; j += 16) {
+            int below = 0;
+            for (int t = 0; t < 16; ++t) below += d2[j + t] <= limit ? 1 : 0;
+            if (below == 0) continue;
+            for (int t = 0; t < 16; ++t) take(d2[j + t]);
+          }
+          for (; j < b; ++j) take(d2[j]);
+        };
+        scan(off[4], off[5]);
+        scan(0, off[4]);
+        scan(off[5], m);
         double sum = 0;
         for (int i = 0; i < k; ++i) sum += i < found ? std::sqrt(best[i]) : config.radius_m;
         mean_knn[q] = static_cast<float>(sum / k);
