@@ -88,9 +88,13 @@ refine:
   # Use the wheel odometer as a speed factor with an estimated scale.
   use_wheel_odometer: false
   # Outer rounds of landmark re-association and solving.
-  outer_rounds: 3
-  # Levenberg-Marquardt iterations per outer round.
-  max_iterations: 15
+  outer_rounds: 4
+  # Levenberg-Marquardt iterations per outer round (a round stops earlier when it converges).
+  max_iterations: 40
+  # Linear solver, both on SuiteSparse CHOLMOD: sparse_schur (landmarks eliminated first, the
+  # keyframes' reduced system factored) or sparse_normal_cholesky (the whole normal equations).
+  # The same solution; the Schur form was 10x faster per iteration on exp2 (docs/REFINE.md).
+  linear_solver: sparse_schur
   # Without an RTK fix the refinement stops with an error; true: refine in the odometry's own
   # frame (its first pose held), not georeferenced.
   allow_unanchored: false
@@ -103,13 +107,25 @@ refine:
   rail_voxel_m: 2.0
   # Keyframes that must see a landmark for it to be used.
   min_observations: 3
+  # A landmark keeps the observations of at most this many consecutive keyframes (around the
+  # median of those that saw it; 0: all): the normal equations' fill is the band of keyframes that
+  # share landmarks, so this bounds the solver's time and memory per keyframe.
+  max_landmark_span_keyframes: 30
   # A merged plane landmark thicker than this (m, sqrt of its smallest eigenvalue) is not a plane;
   # a merged rail piece wider than this (m) is not a line.
   max_plane_thickness_m: 0.04
   max_rail_spread_m: 0.05
+  # A merged plane narrower than this (m, sqrt of its middle eigenvalue) is a strip, not a plane:
+  # its normal could turn about the strip unseen (and the covariance would be rank-deficient).
+  min_plane_extent_m: 0.05
   # An observation this far (m) from its landmark, or turned this much (deg), is an outlier.
   outlier_distance_m: 0.15
   outlier_angle_deg: 10.0
+  # A plane landmark whose normal is within this angle (deg) of perpendicular to the track (the
+  # tunnel's lining, walls and floor) keeps its normal exactly perpendicular to it, so it says
+  # nothing about where along the track the keyframes are: what such planes seem to say about it
+  # comes from the curvature in their voxels seen from changing viewpoints, and is biased. 0: off.
+  plane_parallel_angle_deg: 0.0
   # Edges (depth-continuous edge pieces): an observation joins the edge landmark whose line passes
   # within this distance (m) and angle (deg) of it; a merged edge wider than max_edge_spread_m is
   # not a line. Across the track they are what says where along it the vehicle is.

@@ -15,6 +15,7 @@
 #include "odometry/imu_slice.h"
 #include "odometry/odometry_costs.h"
 #include "refine/landmark_association.h"
+#include "refine/landmark_factors.h"
 #include "refine/refine_costs.h"
 
 namespace metroloc::refine {
@@ -133,8 +134,9 @@ class Refinement {
     for (const auto& e : assoc_.edges) sum.edge_observations += e.observations.size();
 
     build();
+    sum.parallel_plane_landmarks = parallelPlanes_;
     ceres::Solver::Options opt;
-    opt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    opt.linear_solver_type = cfg_.linear_solver == "sparse_normal_cholesky" ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::SPARSE_SCHUR;
     opt.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
     opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
     opt.max_num_iterations = cfg_.max_iterations;
@@ -149,6 +151,9 @@ class Refinement {
     sum.final_cost = s.final_cost;
     sum.termination = ceres::TerminationTypeToString(s.termination_type);
     sum.time_s = secondsSince(t0);
+    sum.time_residuals_s = s.residual_evaluation_time_in_seconds;
+    sum.time_jacobians_s = s.jacobian_evaluation_time_in_seconds;
+    sum.time_linear_solver_s = s.linear_solver_time_in_seconds;
     (void)last;
     return sum;
   }
@@ -202,12 +207,24 @@ class Refinement {
     auto* huber = new ceres::HuberLoss(cfg_.huber_whitened);
     lossOwned_ = huber;
     planeParams_.assign(assoc_.planes.size(), {});
+    parallelPlanes_ = 0;
     auto* planeManifold = new ceres::ProductManifold<ceres::SphereManifold<3>, ceres::EuclideanManifold<1>>{};
     for (std::size_t j = 0; j < assoc_.planes.size(); ++j) {
       const auto& L = assoc_.planes[j];
       auto& x = planeParams_[j];
       x = {L.normal.x(), L.normal.y(), L.normal.z(), L.d};
-      P.AddParameterBlock(x.data(), 4, planeManifold);
+      // Along the track there: the direction of travel of the keyframe nearest to the plane.
+      const Eigen::Vector3d v = travelNear(L.centre, L.observations);
+      const double sinMax = std::sin(cfg_.plane_parallel_angle_deg * M_PI / 180.0);
+      if (cfg_.plane_parallel_angle_deg > 0 && v.norm() > 1.0 && std::abs(L.normal.dot(v.normalized())) < sinMax) {
+        const Eigen::Vector3d t = v.normalized();
+        Eigen::Vector3d n = (L.normal - t * t.dot(L.normal)).normalized();
+        x = {n.x(), n.y(), n.z(), -n.dot(L.centre)};  // through the landmark's centre
+        P.AddParameterBlock(x.data(), 4, new PlaneAlongTrackManifold(t));
+        ++parallelPlanes_;
+      } else {
+        P.AddParameterBlock(x.data(), 4, planeManifold);
+      }
       for (const auto& o : L.observations)
         ids_.plane.push_back(P.AddResidualBlock(
             makePlaneLandmarkCost(in_.features[o.keyframe].planes[o.index], cfg_.plane_sigma_m, cfg_.max_effective_points,
@@ -261,6 +278,18 @@ class Refinement {
     ids_.prior.push_back(P.AddResidualBlock(makeBiasPrior(first.accel_bias, first.gyro_bias,
                                                           cfg_.first_accel_bias_sigma_m_s2, cfg_.first_gyro_bias_sigma_rad_s),
                                             nullptr, blocks_[0].speed_bias));
+  }
+
+  // The velocity of the keyframe nearest to `p` among those that saw it, and their neighbours.
+  Eigen::Vector3d travelNear(const Eigen::Vector3d& p, const std::vector<ObservationRef>& obs) const {
+    std::size_t best = obs.front().keyframe;
+    double bestD = 1e300;
+    const std::size_t lo = obs.front().keyframe, hi = std::min(blocks_.size() - 1, std::size_t(obs.back().keyframe) + 40);
+    for (std::size_t k = lo; k <= hi; ++k) {
+      const double d = (Eigen::Vector3d(blocks_[k].pose[0], blocks_[k].pose[1], blocks_[k].pose[2]) - p).squaredNorm();
+      if (d < bestD) bestD = d, best = k;
+    }
+    return Eigen::Vector3d(blocks_[best].speed_bias[0], blocks_[best].speed_bias[1], blocks_[best].speed_bias[2]);
   }
 
   struct ScalePrior {
@@ -373,6 +402,7 @@ class Refinement {
   std::vector<GnssLink> gnss_;
   std::vector<double> wheel_;
   double wheelScale_ = 1.0;
+  std::size_t parallelPlanes_ = 0;
   LandmarkAssociation assoc_;
   std::vector<std::array<double, 4>> planeParams_;
   std::vector<std::array<double, 6>> railParams_, edgeParams_;

@@ -34,6 +34,18 @@ std::size_t keyframesOf(const std::vector<ObservationRef>& obs) {
   return n;
 }
 
+// Keeps the observations within `span` keyframes around their median keyframe (they are in keyframe order).
+void limitSpan(std::vector<ObservationRef>& obs, int span, std::size_t& rejected) {
+  if (span <= 0 || obs.empty() || static_cast<int>(obs.back().keyframe - obs.front().keyframe) < span) return;
+  const std::int64_t mid = obs[obs.size() / 2].keyframe;
+  const std::int64_t lo = mid - span / 2, hi = lo + span - 1;
+  std::vector<ObservationRef> kept;
+  for (const auto& o : obs)
+    if (o.keyframe >= lo && o.keyframe <= hi) kept.push_back(o);
+  rejected += obs.size() - kept.size();
+  obs = std::move(kept);
+}
+
 lidar::PointCluster mergedWorld(const std::vector<Eigen::Isometry3d>& T, const std::vector<ObservationRef>& obs,
                                 const std::vector<FrameFeatures>& f, bool lines, int side) {
   lidar::PointCluster m;
@@ -94,7 +106,9 @@ std::vector<LineLandmark> associateEdges(const std::vector<Eigen::Isometry3d>& T
       }
     }
   std::vector<LineLandmark> out;
+  std::size_t trimmed = 0;
   for (auto& L : g) {
+    limitSpan(L.obs, cfg.max_landmark_span_keyframes, trimmed);
     if (keyframesOf(L.obs) < static_cast<std::size_t>(std::max(1, cfg.min_observations))) continue;
     const double spread = std::sqrt(std::max(0.0, lidar::shapeOf(L.merged).eigenvalues[1]));
     if (spread > cfg.max_edge_spread_m) continue;
@@ -116,7 +130,9 @@ LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, 
   for (std::uint32_t k = 0; k < f.size(); ++k)
     for (std::uint32_t i = 0; i < f[k].planes.size(); ++i)
       planeGroups[voxelOf(T[k] * f[k].planes[i].mean(), cfg.plane_voxel_m)].push_back({k, i});
+  std::size_t trimmed = 0;
   for (auto& [key, obs] : planeGroups) {
+    limitSpan(obs, cfg.max_landmark_span_keyframes, trimmed);
     if (keyframesOf(obs) < minObs) continue;
     for (int pass = 0; pass < 2; ++pass) {
       const auto shape = lidar::shapeOf(mergedWorld(T, obs, f, false, 0));
@@ -126,7 +142,9 @@ LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, 
         if (keyframesOf(obs) < minObs) break;
         const double thick = std::sqrt(std::max(0.0, shape.eigenvalues[0]));
         if (thick > cfg.max_plane_thickness_m) break;
-        out.planes.push_back({n, d, thick, std::move(obs)});
+        // A strip is not a plane: its normal could turn about the strip's direction unseen.
+        if (std::sqrt(std::max(0.0, shape.eigenvalues[1])) < cfg.min_plane_extent_m) break;
+        out.planes.push_back({n, d, thick, shape.mean, std::move(obs)});
         break;
       }
       std::vector<ObservationRef> kept;
@@ -152,6 +170,7 @@ LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, 
         railGroups[{s, voxelOf(T[k] * f[k].rails[s][i].mean(), cfg.rail_voxel_m)}].push_back({k, i});
   for (auto& [key, obs] : railGroups) {
     const int side = key.first;
+    limitSpan(obs, cfg.max_landmark_span_keyframes, trimmed);
     if (keyframesOf(obs) < minObs) continue;
     for (int pass = 0; pass < 2; ++pass) {
       const auto shape = lidar::shapeOf(mergedWorld(T, obs, f, true, side));

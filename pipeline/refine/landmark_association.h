@@ -29,6 +29,7 @@ struct PlaneLandmark {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, world
   double d = 0.0;                                      // n.x + d = 0
   double thickness_m = 0.0;                            // of the merged clusters
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();    // of the merged clusters, world
   std::vector<ObservationRef> observations;
 };
 

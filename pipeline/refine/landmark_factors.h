@@ -37,6 +37,42 @@ inline Eigen::Matrix3d clusterSquareRoot(const lidar::PointCluster& c) {
   return es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
 }
 
+// The manifold of a plane [n(3), d] whose normal stays perpendicular to a fixed direction t (the
+// track's, for the tunnel lining and walls: an extruded profile's normals are): n turns about t,
+// d moves. Tangent [angle about t, delta d].
+class PlaneAlongTrackManifold : public ceres::Manifold {
+ public:
+  explicit PlaneAlongTrackManifold(const Eigen::Vector3d& t) : t_(t.normalized()) {}
+  int AmbientSize() const override { return 4; }
+  int TangentSize() const override { return 2; }
+  bool Plus(const double* x, const double* delta, double* out) const override {
+    const Eigen::Vector3d n = Eigen::AngleAxisd(delta[0], t_) * Eigen::Vector3d(x[0], x[1], x[2]);
+    out[0] = n.x(), out[1] = n.y(), out[2] = n.z(), out[3] = x[3] + delta[1];
+    return true;
+  }
+  bool PlusJacobian(const double* x, double* J) const override {
+    const Eigen::Vector3d dn = t_.cross(Eigen::Vector3d(x[0], x[1], x[2]));
+    // Row-major 4x2.
+    J[0] = dn.x(), J[1] = 0, J[2] = dn.y(), J[3] = 0, J[4] = dn.z(), J[5] = 0, J[6] = 0, J[7] = 1;
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* delta) const override {
+    const Eigen::Vector3d nx(x[0], x[1], x[2]), ny(y[0], y[1], y[2]);
+    delta[0] = std::atan2(t_.dot(nx.cross(ny)), nx.dot(ny));
+    delta[1] = y[3] - x[3];
+    return true;
+  }
+  bool MinusJacobian(const double* x, double* J) const override {
+    const Eigen::Vector3d dn = t_.cross(Eigen::Vector3d(x[0], x[1], x[2]));
+    // Row-major 2x4: the pseudo-inverse of PlusJacobian (dn is a unit vector).
+    J[0] = dn.x(), J[1] = dn.y(), J[2] = dn.z(), J[3] = 0, J[4] = 0, J[5] = 0, J[6] = 0, J[7] = 1;
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d t_;
+};
+
 class PlaneLandmarkFactor {
  public:
   PlaneLandmarkFactor(const lidar::PointCluster& cluster_imu, double sigma_m, double max_effective_points,

@@ -52,14 +52,29 @@ struct RefineConfig {
   int outer_rounds = 3;               // re-associate landmarks, then solve; this many times
   int max_iterations = 15;            // Levenberg-Marquardt iterations per round
   int threads = 0;                    // 0: all cores
+  // "sparse_schur" (landmarks eliminated first, the keyframes' reduced system factored by
+  // CHOLMOD) or "sparse_normal_cholesky" (CHOLMOD on the whole normal equations). Same solution;
+  // on exp2 the Schur form is 10x faster per iteration (docs/REFINE.md).
+  std::string linear_solver = "sparse_schur";
   // Landmarks. Plane voxels: the world grid the odometry binned planes in; rails: 2 m pieces.
   double plane_voxel_m = 0.5;
   double rail_voxel_m = 2.0;
   int min_observations = 3;           // keyframes that must see a landmark
+  // A landmark keeps the observations of at most this many consecutive keyframes (around the
+  // median of those that saw it; 0: all). The normal equations' fill is the band of keyframes that
+  // share landmarks, so this bounds the solver's time and memory per keyframe (docs/REFINE.md).
+  int max_landmark_span_keyframes = 30;
   double max_plane_thickness_m = 0.04;  // of the merged landmark (sqrt of its smallest eigenvalue)
   double max_rail_spread_m = 0.05;      // across the merged rail piece
+  double min_plane_extent_m = 0.05;     // a merged plane narrower than this (sqrt of its middle eigenvalue) is a strip
   double outlier_distance_m = 0.15;     // an observation's centroid this far from its landmark: dropped
   double outlier_angle_deg = 10.0;      // or its own normal / direction this far from the landmark's
+  // A plane landmark whose normal is within this angle (deg) of perpendicular to the track there
+  // (the lining, walls, floor of a tunnel) keeps its normal exactly perpendicular to it: it then
+  // says nothing about where along the track the keyframes are. What such planes seem to say
+  // about it comes from the curvature inside their voxels seen from changing viewpoints and is
+  // biased (measured in docs/REFINE.md). 0: every plane is free.
+  double plane_parallel_angle_deg = 0.0;
   // Edges: an observation joins the edge landmark whose line passes within edge_match_distance_m
   // of its centre, within edge_match_angle_deg, overlapping it along the line; else it starts one.
   bool use_edges = true;
@@ -107,10 +122,12 @@ struct FactorResiduals {
 
 struct RoundSummary {
   std::size_t plane_landmarks = 0, rail_landmarks = 0, edge_landmarks = 0;
+  std::size_t parallel_plane_landmarks = 0;  // held parallel to the track (plane_parallel_angle_deg)
   std::size_t plane_observations = 0, rail_observations = 0, edge_observations = 0, rejected_observations = 0;
   int iterations = 0;
   double initial_cost = 0.0, final_cost = 0.0;
   double time_s = 0.0;
+  double time_residuals_s = 0.0, time_jacobians_s = 0.0, time_linear_solver_s = 0.0;  // Ceres' own split
   std::string termination;
 };
 

@@ -13,8 +13,6 @@ int main(int argc, char** argv) {
                        "odometry/ (frames.tum diagnostics.json georef.json features.bin), ingest/ (imu gnss wheel rig.yaml)",
                        "refine/: trajectory.tum keyframes.tum georef.json uncertainty.json report.json"};
   return runStage(argc, argv, spec, [](StageContext& ctx) {
-    ctx.requireStage("ingest");
-    ctx.requireStage("odometry");
-    runRefinement(ctx);
+    runRefinement(ctx);  // checks the config, then its inputs
   });
 }

@@ -28,13 +28,21 @@ refine::RefineConfig refineConfig(const Config& c) {
   refine::RefineConfig k;
   k.outer_rounds = c.getInt("outer_rounds");
   k.max_iterations = c.getInt("max_iterations");
+  k.linear_solver = c.getString("linear_solver");
+  if (k.linear_solver != "sparse_schur" && k.linear_solver != "sparse_normal_cholesky")
+    throw ConfigError("refine.linear_solver: '" + k.linear_solver + "': expected sparse_schur or sparse_normal_cholesky");
   k.plane_voxel_m = c.getDouble("plane_voxel_m");
   k.rail_voxel_m = c.getDouble("rail_voxel_m");
   k.min_observations = c.getInt("min_observations");
+  k.max_landmark_span_keyframes = c.getInt("max_landmark_span_keyframes");
   k.max_plane_thickness_m = c.getDouble("max_plane_thickness_m");
   k.max_rail_spread_m = c.getDouble("max_rail_spread_m");
+  k.min_plane_extent_m = c.getDouble("min_plane_extent_m");
   k.outlier_distance_m = c.getDouble("outlier_distance_m");
   k.outlier_angle_deg = c.getDouble("outlier_angle_deg");
+  k.plane_parallel_angle_deg = c.getDouble("plane_parallel_angle_deg");
+  if (k.plane_parallel_angle_deg < 0 || k.plane_parallel_angle_deg >= 90)
+    throw ConfigError("refine.plane_parallel_angle_deg: must be in [0, 90)");
   k.plane_sigma_m = c.getDouble("plane_sigma_m");
   k.rail_sigma_m = c.getDouble("rail_sigma_m");
   k.max_effective_points = c.getDouble("max_effective_points");
@@ -166,6 +174,8 @@ void runRefinement(StageContext& ctx) {
   const fs::path ingestDir = ctx.runDir() / "ingest", odoDir = ctx.runDir() / "odometry";
   refine::RefineConfig config = refineConfig(c);
   config.threads = ctx.threads();
+  ctx.requireStage("ingest");
+  ctx.requireStage("odometry");
   const Rig rig = readRigFile(ingestDir / "rig.yaml");
   const IngestReader in(ingestDir);
 
@@ -302,12 +312,16 @@ void runRefinement(StageContext& ctx) {
                       {"plane_observations", s.plane_observations},
                       {"rail_observations", s.rail_observations},
                       {"edge_landmarks", s.edge_landmarks},
+                      {"parallel_plane_landmarks", s.parallel_plane_landmarks},
                       {"edge_observations", s.edge_observations},
                       {"rejected_observations", s.rejected_observations},
                       {"iterations", s.iterations},
                       {"initial_cost", s.initial_cost},
                       {"final_cost", s.final_cost},
                       {"time_s", s.time_s},
+                      {"time_residuals_s", s.time_residuals_s},
+                      {"time_jacobians_s", s.time_jacobians_s},
+                      {"time_linear_solver_s", s.time_linear_solver_s},
                       {"termination", s.termination}});
   nlohmann::json residuals = nlohmann::json::object();
   for (const auto& f : r.residuals)
