@@ -130,8 +130,9 @@ void BM_PclFilters(benchmark::State& state) {
   state.counters["voxels"] = double(voxels.size());
 }
 
-// pcl::VoxelGrid at 2 cm over the tile: refuses (its int32 voxel index overflows) and returns
-// the cloud unfiltered; counted so the benchmark shows it.
+// pcl::VoxelGrid at 2 cm over the synthetic tile (a straight tube: 100 m x 5.5 m x 5.5 m, 3.8e8
+// voxels of bounding box, under its int32 limit; a real 100 m tile of a curved line, 90 m x 61 m
+// x 7 m in demo, is 4.8e9 and it refuses it, returning the cloud unfiltered).
 void BM_PclVoxelGrid(benchmark::State& state) {
   const auto& pts = tunnelPoints(state.range(0));
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);

@@ -30,11 +30,6 @@ TileRange TiledAccumulator::range(int tile) const {
 std::map<int, std::unique_ptr<VoxelGrid>>::iterator TiledAccumulator::gridOf(int tile) {
   auto it = open_.find(tile);
   if (it != open_.end()) return it;
-  if (!spare_.empty()) {
-    it = open_.emplace(tile, std::move(spare_.back())).first;
-    spare_.pop_back();
-    return it;
-  }
   return open_.emplace(tile, std::make_unique<VoxelGrid>(leaf_, expected_voxels_)).first;
 }
 
@@ -87,7 +82,6 @@ FinishedTile TiledAccumulator::finish(int tile) {
     expected_voxels_ = std::max<std::size_t>(expected_voxels_, it->second->voxels() + it->second->voxels() / 4);
     f.voxels = it->second->take();
     for (auto& v : f.voxels) v.chainage_m += static_cast<float>(f.range.begin_m);
-    if (spare_.size() < 2) spare_.push_back(std::move(it->second));  // its table serves a later tile
     open_.erase(it);
   }
   finished_[tile] = true;
@@ -115,7 +109,6 @@ std::vector<FinishedTile> TiledAccumulator::finishAll() {
 std::size_t TiledAccumulator::openMemoryBytes() const {
   std::size_t b = 0;
   for (const auto& [k, g] : open_) b += g->memoryBytes();
-  for (const auto& g : spare_) b += g->memoryBytes();
   return b;
 }
 

@@ -49,7 +49,7 @@ class TiledAccumulator {
 
   std::uint64_t latePoints() const { return late_; }
   std::size_t openTiles() const { return open_.size(); }
-  // The voxel tables of the open tiles and the spare ones kept for reuse.
+  // The voxel tables of the open tiles.
   std::size_t openMemoryBytes() const;
 
  private:
@@ -63,7 +63,6 @@ class TiledAccumulator {
   std::uint64_t late_ = 0;
   std::size_t expected_voxels_ = 1 << 20;
   std::map<int, std::vector<PointSample>> batches_;
-  std::vector<std::unique_ptr<VoxelGrid>> spare_;  // emptied grids of finished tiles, reused
 };
 
 }  // namespace metroloc::mapping

@@ -115,7 +115,7 @@ std::vector<MapVoxel> VoxelGrid::take() {
   for (Slot& slot : slots_) {
     if (slot.key == 0) continue;
     const Slot s = slot;
-    slot = Slot{};  // cleared while in the cache: the table is reused as it is
+    slot = Slot{};
     const double ix = double(std::int64_t((s.key >> (2 * kVoxelKeyBits)) & m) - kVoxelKeyBias);
     const double iy = double(std::int64_t((s.key >> kVoxelKeyBits) & m) - kVoxelKeyBias);
     const double iz = double(std::int64_t(s.key & m) - kVoxelKeyBias);
@@ -133,6 +133,10 @@ std::vector<MapVoxel> VoxelGrid::take() {
     v.t_last_s = s.t_last;
     out.push_back(v);
   }
+  // The table is given back (a grid is not reused: keeping finished tiles' tables for later ones
+  // raised the peak by a table, 0.5 GB on demo).
+  slots_ = HugePageArray<Slot>(1024);
+  mask_ = slots_.size() - 1;
   size_ = 0;
   points_ = 0;
   out_of_range_ = 0;

@@ -55,8 +55,7 @@ class VoxelGrid {
   // far larger than the caches: latency, not work, is the cost).
   void add(const PointSample* points, std::size_t n);
 
-  // The voxels (in no particular order); the grid is left empty (counts reset), its table kept
-  // for reuse (no fresh pages to fault in and zero for the next tile).
+  // The voxels (in no particular order); the grid is left empty (counts reset, table freed).
   std::vector<MapVoxel> take();
 
  private:

@@ -97,8 +97,10 @@ class Export(TmpCase):
                 data = (self.run_dir / "export" / f["path"]).read_bytes()
                 self.assertEqual(len(data), f["bytes"])
                 self.assertEqual(hashlib.sha256(data).hexdigest(), f["sha256"])
-        # The manifest has the filter counts and lists every file.
+        # The manifest (valid) has the filter counts and lists every file.
         man = json.loads((self.run_dir / "export" / "manifest.json").read_text())
+        mschema = json.loads((SOURCE / "output_schema" / "manifest.schema.json").read_text())
+        jsonschema.Draft202012Validator(mschema, format_checker=jsonschema.FormatChecker()).validate(man)
         for k in ("removed_radius", "removed_statistical", "points_written", "tiles"):
             self.assertIn(k, man["counts"])
         outs = {o["path"] for o in man["outputs"]}
