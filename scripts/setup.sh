@@ -36,6 +36,8 @@ for p in "${PACKAGES[@]}"; do
 done
 
 if [ "${1:-}" = "--check" ]; then
+  js="$(cd "$(dirname "$0")/.." && pwd)/tests/export/js/node_modules"
+  { [ -d "$js/copc" ] && [ -d "$js/draco3d" ]; } || missing+=("npm:copc,draco3d(tests/export/js)")
   [ ${#missing[@]} -eq 0 ] && exit 0
   printf 'missing: %s\n' "${missing[*]}"; exit 1
 fi
