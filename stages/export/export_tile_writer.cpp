@@ -6,7 +6,6 @@
 #include <cstdio>
 
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
 
 #include "formats/draco/draco_writer.h"
 #include "formats/las/las_writer.h"
@@ -225,9 +224,12 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
       vdb_entry["grids"] = {"density", "points"};
     }
   };
-  // The three files are independent: written at the same time (each encoder is
-  // single-threaded).
-  tbb::parallel_invoke(write_las, write_draco, write_vdb);
+  // One after the other: writing the three at the same time raised exp3-long-run's peak from
+  // 3.72 GB to 3.95 GB (the encoders' buffers of the largest tiles together), too near the 4 GB
+  // the issue allows (docs/BENCHMARKS.md).
+  write_las();
+  write_draco();
+  write_vdb();
   if (!las_entry.is_null()) files["las"] = las_entry;
   if (!drc_entry.is_null()) files["drc"] = drc_entry;
   if (!vdb_entry.is_null()) files["vdb"] = vdb_entry;
