@@ -189,7 +189,7 @@ export:
   # Class 10 (rail) for voxels most of whose points the odometry found on the rails
   # (odometry/rail_points.bin); false, or no such file: every point class 1 (unclassified).
   classify_rails: true
-  # Draco: largest position error from quantization and float32, metres; compression level 0-10.
+  # Draco: largest (3-D) position error from quantization and float32, metres; compression level 0-10.
   draco_max_error_m: 0.001
   draco_compression_level: 7
   # OpenVDB: voxel edge of the point data grid, metres (the density grid uses voxel_leaf_m).

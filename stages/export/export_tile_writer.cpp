@@ -165,7 +165,8 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
         c.classification[i] = classOf(v[i]);
       }
       DracoWriteOptions o;
-      o.position_bits = dracoPositionBitsFor(extent, max_abs, config.draco_max_error_m);
+      // The bound per axis so that the 3-D error stays below draco_max_error_m.
+    o.position_bits = dracoPositionBitsFor(extent, max_abs, config.draco_max_error_m / std::sqrt(3.0));
       o.compression_level = config.draco_compression_level;
       o.string_metadata = {{"crs_wkt", geo.wkt()},
                            {"crs_name", geo.crs().name},
