@@ -47,6 +47,8 @@ foreach(t test_stage_cli test_run_folder test_makefile test_schemas test_simulat
     ENVIRONMENT "METROLOC_BUILD=${CMAKE_BINARY_DIR};METROLOC_SOURCE=${CMAKE_SOURCE_DIR}"
     TIMEOUT 300)
 endforeach()
+# Three short runs through five stages: about 2 minutes on 2 cores, more on a loaded machine.
+set_tests_properties(py.test_refine PROPERTIES TIMEOUT 600)
 add_subdirectory(sim)
 add_subdirectory(evaluation)
 add_subdirectory(ingest)

@@ -120,7 +120,16 @@ class Refinement {
     return T;
   }
 
-  RoundSummary round(bool last) {
+  // Reports each iteration of the solve (progress).
+  struct IterationReporter : ceres::IterationCallback {
+    std::function<void(int)> report;
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+      if (report) report(s.iteration);
+      return ceres::SOLVER_CONTINUE;
+    }
+  };
+
+  RoundSummary round(bool last, const std::function<void(int)>& onIteration) {
     const auto t0 = Clock::now();
     RoundSummary sum;
     const auto T = poses();
@@ -144,6 +153,9 @@ class Refinement {
     opt.function_tolerance = 1e-7;
     opt.minimizer_progress_to_stdout = false;
     opt.logging_type = ceres::SILENT;
+    IterationReporter reporter;
+    reporter.report = onIteration;
+    opt.callbacks.push_back(&reporter);
     ceres::Solver::Summary s;
     ceres::Solve(opt, problem_.get(), &s);
     sum.iterations = static_cast<int>(s.iterations.size()) - 1;
@@ -416,7 +428,8 @@ class Refinement {
 }  // namespace
 
 RefineResult refineBatch(const RefineInput& in, const RefineConfig& cfg, const imu::EarthModel& earth,
-                         const std::function<void(int, const RoundSummary&)>& onRound) {
+                         const std::function<void(int, const RoundSummary&)>& onRound,
+                         const std::function<void(int, int)>& onIteration) {
   if (in.keyframes.size() < 2) throw std::invalid_argument("refine: fewer than two keyframes");
   if (in.features.size() != in.keyframes.size()) throw std::invalid_argument("refine: features are not one per keyframe");
   for (std::size_t k = 1; k < in.keyframes.size(); ++k)
@@ -430,7 +443,9 @@ RefineResult refineBatch(const RefineInput& in, const RefineConfig& cfg, const i
   Refinement R(in, cfg, earth);
   const int rounds = std::max(1, cfg.outer_rounds);
   for (int i = 0; i < rounds; ++i) {
-    r.rounds.push_back(R.round(i + 1 == rounds));
+    r.rounds.push_back(R.round(i + 1 == rounds, [&](int it) {
+      if (onIteration) onIteration(i, it);
+    }));
     if (onRound) onRound(i, r.rounds.back());
   }
   r.cost_before = r.rounds.front().initial_cost;

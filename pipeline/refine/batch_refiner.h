@@ -20,10 +20,12 @@
 
 namespace metroloc::refine {
 
-// `onRound(round, summary)` after each outer round (progress). Throws std::invalid_argument for
-// inconsistent input (no keyframes, features not one per keyframe, IMU not covering them).
+// `onRound(round, summary)` after each outer round, `onIteration(round, iteration)` after each
+// Levenberg-Marquardt iteration (progress). Throws std::invalid_argument for inconsistent input
+// (no keyframes, features not one per keyframe, IMU not covering them).
 RefineResult refineBatch(const RefineInput& input, const RefineConfig& config, const imu::EarthModel& earth,
-                         const std::function<void(int, const RoundSummary&)>& onRound = {});
+                         const std::function<void(int, const RoundSummary&)>& onRound = {},
+                         const std::function<void(int, int)>& onIteration = {});
 
 // The refined trajectory at IMU rate: strapdown between consecutive refined keyframes, joined to
 // pass through each (odometry/imu_rate_trajectory.h).

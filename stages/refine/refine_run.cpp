@@ -264,11 +264,13 @@ void runRefinement(StageContext& ctx) {
 
   // Solve.
   const imu::EarthModel earth(origin.lat_deg, origin.lon_deg, origin.h_m, georeferenced, true);
-  Progress progress = ctx.progress("rounds", static_cast<std::size_t>(config.outer_rounds));
-  const refine::RefineResult r = refine::refineBatch(input, config, earth, [&](int i, const refine::RoundSummary& s) {
-    progress.update(static_cast<std::size_t>(i + 1));
-    (void)s;
-  });
+  // Progress in iterations (the ETA is an upper bound: a round stops when it converges).
+  const std::size_t perRound = static_cast<std::size_t>(config.max_iterations);
+  Progress progress = ctx.progress("iterations", static_cast<std::size_t>(config.outer_rounds) * perRound);
+  const refine::RefineResult r = refine::refineBatch(
+      input, config, earth,
+      [&](int i, const refine::RoundSummary&) { progress.update(static_cast<std::size_t>(i + 1) * perRound); },
+      [&](int i, int it) { progress.update(static_cast<std::size_t>(i) * perRound + std::min<std::size_t>(it, perRound)); });
   progress.finish();
 
   // Outputs.
