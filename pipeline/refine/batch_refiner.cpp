@@ -129,7 +129,7 @@ class Refinement {
     }
   };
 
-  RoundSummary round(bool last, const std::function<void(int)>& onIteration) {
+  RoundSummary round(const std::function<void(int)>& onIteration) {
     const auto t0 = Clock::now();
     RoundSummary sum;
     const auto T = poses();
@@ -166,7 +166,6 @@ class Refinement {
     sum.time_residuals_s = s.residual_evaluation_time_in_seconds;
     sum.time_jacobians_s = s.jacobian_evaluation_time_in_seconds;
     sum.time_linear_solver_s = s.linear_solver_time_in_seconds;
-    (void)last;
     return sum;
   }
 
@@ -217,7 +216,6 @@ class Refinement {
     }
     // LiDAR landmarks.
     auto* huber = new ceres::HuberLoss(cfg_.huber_whitened);
-    lossOwned_ = huber;
     planeParams_.assign(assoc_.planes.size(), {});
     parallelPlanes_ = 0;
     auto* planeManifold = new ceres::ProductManifold<ceres::SphereManifold<3>, ceres::EuclideanManifold<1>>{};
@@ -418,7 +416,6 @@ class Refinement {
   LandmarkAssociation assoc_;
   std::vector<std::array<double, 4>> planeParams_;
   std::vector<std::array<double, 6>> railParams_, edgeParams_;
-  ceres::LossFunction* lossOwned_ = nullptr;
   std::unique_ptr<ceres::Problem> problem_;
   struct {
     std::vector<ceres::ResidualBlockId> imu, plane, rail, edge, gnss, wheel, prior;
@@ -443,7 +440,7 @@ RefineResult refineBatch(const RefineInput& in, const RefineConfig& cfg, const i
   Refinement R(in, cfg, earth);
   const int rounds = std::max(1, cfg.outer_rounds);
   for (int i = 0; i < rounds; ++i) {
-    r.rounds.push_back(R.round(i + 1 == rounds, [&](int it) {
+    r.rounds.push_back(R.round([&](int it) {
       if (onIteration) onIteration(i, it);
     }));
     if (onRound) onRound(i, r.rounds.back());

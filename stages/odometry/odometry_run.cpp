@@ -9,6 +9,7 @@
 
 #include "formats/ingest/reader.h"
 #include "formats/odometry/feature_records.h"
+#include "common/rig_imu_noise.h"
 #include "formats/rig.h"
 #include "formats/rig_pose.h"
 #include "formats/trajectory/tum.h"
@@ -69,20 +70,6 @@ LioConfig lioConfig(const Config& c) {
   return k;
 }
 
-imu::ImuNoise noiseOf(const Rig& rig) {
-  imu::ImuNoise n;  // STIM300-class defaults when the rig gives none
-  if (rig.imu.noise) {
-    const auto& r = *rig.imu.noise;
-    if (r.gyro_noise_rad_s_sqrt_hz > 0) n.gyro_noise_rad_s_sqrt_hz = r.gyro_noise_rad_s_sqrt_hz;
-    if (r.accel_noise_m_s2_sqrt_hz > 0) n.accel_noise_m_s2_sqrt_hz = r.accel_noise_m_s2_sqrt_hz;
-    // Bias walks: at least the estimator's defaults (they also cover bias instability).
-    n.gyro_bias_random_walk_rad_s2_sqrt_hz =
-        std::max(n.gyro_bias_random_walk_rad_s2_sqrt_hz, r.gyro_bias_random_walk_rad_s2_sqrt_hz);
-    n.accel_bias_random_walk_m_s3_sqrt_hz =
-        std::max(n.accel_bias_random_walk_m_s3_sqrt_hz, r.accel_bias_random_walk_m_s3_sqrt_hz);
-  }
-  return n;
-}
 
 imu::ImuMeasurement measurementOf(const ImuSample& s) {
   imu::ImuMeasurement m;
@@ -260,7 +247,7 @@ void runLidarInertialOdometry(StageContext& ctx) {
   odometry::StartAlignment start;
   try {
     odometry::StartAlignmentConfig sc;
-    const imu::ImuNoise noise = noiseOf(rig);
+    const imu::ImuNoise noise = imuNoiseOf(rig);
     sc.gyro_noise_rad_s_sqrt_hz = noise.gyro_noise_rad_s_sqrt_hz;
     sc.accel_noise_m_s2_sqrt_hz = noise.accel_noise_m_s2_sqrt_hz;
     start = odometry::alignStart(restImu, fixes, lever, frameEnd(first), sc);
@@ -271,7 +258,7 @@ void runLidarInertialOdometry(StageContext& ctx) {
   if (start.heading_source == "none") ctx.warn("no RTK track at the start: heading 0 (not north-referenced)");
 
   const imu::EarthModel earth(start.lat_deg, start.lon_deg, start.h_m, start.georeferenced, true);
-  odometry::LioEstimator lio(config, noiseOf(rig), earth, isometryOf(rig.lidar.T_imu_lidar));
+  odometry::LioEstimator lio(config, imuNoiseOf(rig), earth, isometryOf(rig.lidar.T_imu_lidar));
   lio.initialize(start.state, start.sigmas);
   OutputWriter writer(ctx.out(), ctx.stageConfig().getBool("write_features"), earth);
 

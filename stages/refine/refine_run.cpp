@@ -8,6 +8,7 @@
 
 #include "formats/ingest/reader.h"
 #include "formats/odometry/feature_records.h"
+#include "common/rig_imu_noise.h"
 #include "formats/rig.h"
 #include "formats/trajectory/tum.h"
 #include "georef/georeference.h"
@@ -83,19 +84,6 @@ refine::RefineConfig refineConfig(const Config& c) {
   return k;
 }
 
-imu::ImuNoise noiseOf(const Rig& rig) {
-  imu::ImuNoise n;  // as the odometry weights them (stages/odometry/odometry_run.cpp)
-  if (rig.imu.noise) {
-    const auto& r = *rig.imu.noise;
-    if (r.gyro_noise_rad_s_sqrt_hz > 0) n.gyro_noise_rad_s_sqrt_hz = r.gyro_noise_rad_s_sqrt_hz;
-    if (r.accel_noise_m_s2_sqrt_hz > 0) n.accel_noise_m_s2_sqrt_hz = r.accel_noise_m_s2_sqrt_hz;
-    n.gyro_bias_random_walk_rad_s2_sqrt_hz =
-        std::max(n.gyro_bias_random_walk_rad_s2_sqrt_hz, r.gyro_bias_random_walk_rad_s2_sqrt_hz);
-    n.accel_bias_random_walk_m_s3_sqrt_hz =
-        std::max(n.accel_bias_random_walk_m_s3_sqrt_hz, r.accel_bias_random_walk_m_s3_sqrt_hz);
-  }
-  return n;
-}
 
 nlohmann::json readJson(const fs::path& p) {
   std::ifstream f(p);
@@ -228,7 +216,7 @@ void runRefinement(StageContext& ctx) {
   input.lever_arm_imu_m = rig.gnss ? Eigen::Vector3d(rig.gnss->lever_arm_m[0], rig.gnss->lever_arm_m[1],
                                                      rig.gnss->lever_arm_m[2])
                                    : Eigen::Vector3d::Zero();
-  input.noise = noiseOf(rig);
+  input.noise = imuNoiseOf(rig);
   if (config.use_wheel_odometer) {
     if (!in.hasWheel())
       throw InputError((ingestDir / "wheel.bin").string() + ": no wheel speeds, but refine.use_wheel_odometer is set");
