@@ -126,6 +126,11 @@ refine:
   # nothing about where along the track the keyframes are: what such planes seem to say about it
   # comes from the curvature in their voxels seen from changing viewpoints, and is biased. 0: off.
   plane_parallel_angle_deg: 0.0
+  # Plane observations farther than this (m) from the LiDAR are not used; 0: all. Far lining is
+  # seen at grazing incidence, where its relief (grooves, bolt pockets) hides a different part of
+  # each voxel from each viewpoint; the LiDAR always looks forward, so the error has one sign and
+  # shrank the refined run along the track by 0.17 % (docs/REFINE.md).
+  max_plane_range_m: 8.0
   # Edges (depth-continuous edge pieces): an observation joins the edge landmark whose line passes
   # within this distance (m) and angle (deg) of it; a merged edge wider than max_edge_spread_m is
   # not a line. Across the track they are what says where along it the vehicle is.
@@ -146,7 +151,13 @@ refine:
   # by gnss_sigma_scale squared.
   gnss_max_fix_sigma_m: 0.1
   gnss_sigma_scale: 1.0
-  # Prior sigma of the IMU biases at the start (around the start alignment's): the turn-on spread of
+  # RTK errors (multipath, what differencing leaves of the atmosphere) are correlated over tens of
+  # seconds: this share of each fix's variance is a first-order Gauss-Markov error with this time
+  # constant (s), estimated per fix; 0: the fixes are independent.
+  gnss_correlated_fraction: 0.5
+  gnss_correlation_s: 20.0
+  # Prior sigma of the IMU biases at the start (around zero: the start alignment's estimate comes from
+  # the readings at rest the IMU factors already hold, and errs by noise / sqrt(rest)): the turn-on spread of
   # a STIM300-class IMU (accelerometer 0.2 mg, gyro 1 deg/h). The accelerometer's sets how well the
   # tilt is known (a horizontal bias and a tilt look the same to it): 2e-3 m/s^2 is 0.2 mrad.
   accel_bias_prior_sigma_m_s2: 0.002

@@ -133,10 +133,11 @@ class Refinement {
     const auto t0 = Clock::now();
     RoundSummary sum;
     const auto T = poses();
-    assoc_ = associateLandmarks(T, in_.features, cfg_);
+    assoc_ = associateLandmarks(T, in_.features, cfg_, in_.lidar_origin_imu_m);
     sum.plane_landmarks = assoc_.planes.size();
     sum.rail_landmarks = assoc_.rails.size();
     sum.rejected_observations = assoc_.rejected_observations;
+    sum.far_plane_observations = assoc_.far_observations;
     for (const auto& p : assoc_.planes) sum.plane_observations += p.observations.size();
     for (const auto& r : assoc_.rails) sum.rail_observations += r.observations.size();
     sum.edge_landmarks = assoc_.edges.size();
@@ -261,11 +262,28 @@ class Refinement {
     addLines(assoc_.edges, edgeParams_, ids_.edge, cfg_.edge_sigma_m);
     // RTK fixes.
     const double s2 = cfg_.gnss_sigma_scale * cfg_.gnss_sigma_scale;
-    for (const auto& l : gnss_) {
+    const double fc = std::clamp(cfg_.gnss_correlated_fraction, 0.0, 0.99);
+    gnssError_.resize(gnss_.size(), {0.0, 0.0, 0.0});  // kept from round to round
+    for (std::size_t i = 0; i < gnss_.size(); ++i) {
+      const auto& l = gnss_[i];
       const auto& g = in_.gnss[l.fix];
+      if (fc <= 0.0) {
+        ids_.gnss.push_back(P.AddResidualBlock(
+            makeGnssPositionCost(g.p_world_antenna, g.covariance_m2 * s2, in_.lever_arm_imu_m, l.dt_s), nullptr,
+            blocks_[l.keyframe].pose, blocks_[l.keyframe].speed_bias));
+        continue;
+      }
+      const Eigen::Matrix3d C = g.covariance_m2 * s2;
       ids_.gnss.push_back(P.AddResidualBlock(
-          makeGnssPositionCost(g.p_world_antenna, g.covariance_m2 * s2, in_.lever_arm_imu_m, l.dt_s), nullptr,
-          blocks_[l.keyframe].pose, blocks_[l.keyframe].speed_bias));
+          makeGnssPositionWithErrorCost(g.p_world_antenna, (1.0 - fc) * C, in_.lever_arm_imu_m, l.dt_s), nullptr,
+          blocks_[l.keyframe].pose, blocks_[l.keyframe].speed_bias, gnssError_[i].data()));
+      if (i == 0)
+        ids_.gnss.push_back(P.AddResidualBlock(makeGnssErrorStationaryCost(fc * C), nullptr, gnssError_[i].data()));
+      else
+        ids_.gnss.push_back(P.AddResidualBlock(
+            makeGnssErrorProcessCost(fc * C, std::max(1e-3, g.t_s - in_.gnss[gnss_[i - 1].fix].t_s),
+                                     cfg_.gnss_correlation_s),
+            nullptr, gnssError_[i - 1].data(), gnssError_[i].data()));
     }
     // Wheel odometer.
     if (cfg_.use_wheel_odometer) {
@@ -285,7 +303,11 @@ class Refinement {
     S.diagonal().head<3>().setConstant(1.0 / (firm ? cfg_.unanchored_sigma_m : cfg_.first_pose_sigma_m));
     S.diagonal().tail<3>().setConstant(1.0 / (firm ? cfg_.unanchored_sigma_rad : cfg_.first_pose_sigma_rad));
     ids_.prior.push_back(P.AddResidualBlock(odometry::makePosePriorCost(first.T_world_imu, S), nullptr, blocks_[0].pose));
-    ids_.prior.push_back(P.AddResidualBlock(makeBiasPrior(first.accel_bias, first.gyro_bias,
+    // The biases' prior is the sensor's turn-on spread around zero, not the start alignment's
+    // estimate: that came from the same readings at rest that the IMU factors hold (counting it
+    // twice), and from a few seconds at rest its gyro bias errs by noise / sqrt(T), 2-4e-5 rad/s on
+    // exp2: held there at 5e-6 the heading drifted 1-3 mrad over the run (docs/REFINE.md).
+    ids_.prior.push_back(P.AddResidualBlock(makeBiasPrior(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                                           cfg_.first_accel_bias_sigma_m_s2, cfg_.first_gyro_bias_sigma_rad_s),
                                             nullptr, blocks_[0].speed_bias));
   }
@@ -410,6 +432,7 @@ class Refinement {
   std::vector<std::vector<imu::ImuMeasurement>> slices_;
   std::vector<std::unique_ptr<imu::ImuPreintegrator>> pre_;
   std::vector<GnssLink> gnss_;
+  std::vector<std::array<double, 3>> gnssError_;  // the fixes' correlated error states (ENU, m)
   std::vector<double> wheel_;
   double wheelScale_ = 1.0;
   std::size_t parallelPlanes_ = 0;

@@ -120,7 +120,7 @@ std::vector<LineLandmark> associateEdges(const std::vector<Eigen::Isometry3d>& T
 }  // namespace
 
 LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, const std::vector<FrameFeatures>& f,
-                                       const RefineConfig& cfg) {
+                                       const RefineConfig& cfg, const Eigen::Vector3d& lidarOrigin) {
   LandmarkAssociation out;
   const double cosMax = std::cos(cfg.outlier_angle_deg * M_PI / 180.0);
   const std::size_t minObs = static_cast<std::size_t>(std::max(1, cfg.min_observations));
@@ -128,8 +128,13 @@ LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, 
   // Planes.
   std::unordered_map<VoxelKey, std::vector<ObservationRef>, VoxelKeyHash> planeGroups;
   for (std::uint32_t k = 0; k < f.size(); ++k)
-    for (std::uint32_t i = 0; i < f[k].planes.size(); ++i)
+    for (std::uint32_t i = 0; i < f[k].planes.size(); ++i) {
+      if (cfg.max_plane_range_m > 0 && (f[k].planes[i].mean() - lidarOrigin).norm() > cfg.max_plane_range_m) {
+        ++out.far_observations;
+        continue;
+      }
       planeGroups[voxelOf(T[k] * f[k].planes[i].mean(), cfg.plane_voxel_m)].push_back({k, i});
+    }
   std::size_t trimmed = 0;
   for (auto& [key, obs] : planeGroups) {
     limitSpan(obs, cfg.max_landmark_span_keyframes, trimmed);

@@ -54,10 +54,13 @@ struct LandmarkAssociation {
   std::vector<LineLandmark> rails;
   std::vector<LineLandmark> edges;
   std::size_t rejected_observations = 0;
+  std::size_t far_observations = 0;  // plane observations beyond max_plane_range_m, not used
 };
 
+// `lidar_origin_imu_m`: where the LiDAR's rays start in the IMU frame (for max_plane_range_m).
 LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T_world_imu,
-                                       const std::vector<FrameFeatures>& features, const RefineConfig& config);
+                                       const std::vector<FrameFeatures>& features, const RefineConfig& config,
+                                       const Eigen::Vector3d& lidar_origin_imu_m = Eigen::Vector3d::Zero());
 
 // The thickness of each plane landmark's merged clusters seen through the poses `T_world_imu`
 // (sqrt of the smallest eigenvalue of the surface covariance), and their median.

@@ -190,6 +190,78 @@ class GnssPositionFactor {
   Eigen::Matrix3d S_;
 };
 
+// The same fix with a time-correlated error e (an error state of its own, ENU): p + v dt + R l + e = z,
+// whitened by the fix's white part of the covariance. RTK errors (multipath, the atmosphere left
+// after differencing) are correlated over tens of seconds: counted as independent, the ~100 fixes of
+// a 50 m outdoor approach would claim its slope 3x better than it is (docs/REFINE.md).
+class GnssPositionWithErrorFactor {
+ public:
+  GnssPositionWithErrorFactor(const Eigen::Vector3d& z_world, const Eigen::Matrix3d& white_covariance_m2,
+                              const Eigen::Vector3d& lever_arm_imu_m, double dt_s)
+      : z_(z_world), l_(lever_arm_imu_m), dt_(dt_s) {
+    S_ = Eigen::LLT<Eigen::Matrix3d>(white_covariance_m2.inverse()).matrixL().transpose();
+  }
+  template <typename T>
+  bool operator()(const T* pose, const T* speed_bias, const T* error, T* r) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    const Eigen::Map<const V3> p(pose), v(speed_bias), b(error);
+    const Eigen::Map<const Eigen::Quaternion<T>> q(pose + 3);
+    const V3 e = p + v * T(dt_) + q * l_.cast<T>() + b - z_.cast<T>();
+    Eigen::Map<V3> out(r);
+    out = S_.cast<T>() * e;
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector3d& z_world, const Eigen::Matrix3d& white_covariance_m2,
+                                     const Eigen::Vector3d& lever_arm_imu_m, double dt_s) {
+    return new ceres::AutoDiffCostFunction<GnssPositionWithErrorFactor, 3, 7, 9, 3>(
+        new GnssPositionWithErrorFactor(z_world, white_covariance_m2, lever_arm_imu_m, dt_s));
+  }
+
+ private:
+  Eigen::Vector3d z_, l_;
+  double dt_;
+  Eigen::Matrix3d S_;
+};
+
+// The RTK error as a first-order Gauss-Markov process of time constant tau and stationary
+// covariance C: e_j = phi e_i + w, phi = exp(-(t_j - t_i) / tau), w ~ N(0, (1 - phi^2) C). With
+// `previous` absent (the first fix) it is the stationary prior e ~ N(0, C).
+class GnssErrorProcessFactor {
+ public:
+  GnssErrorProcessFactor(const Eigen::Matrix3d& stationary_covariance_m2, double phi) : phi_(phi) {
+    S_ = Eigen::LLT<Eigen::Matrix3d>(((1.0 - phi * phi) * stationary_covariance_m2).inverse()).matrixL().transpose();
+  }
+  template <typename T>
+  bool operator()(const T* previous, const T* error, T* r) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    Eigen::Map<V3> out(r);
+    out = S_.cast<T>() * (Eigen::Map<const V3>(error) - T(phi_) * Eigen::Map<const V3>(previous));
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Matrix3d& stationary_covariance_m2, double dt_s, double tau_s) {
+    return new ceres::AutoDiffCostFunction<GnssErrorProcessFactor, 3, 3, 3>(
+        new GnssErrorProcessFactor(stationary_covariance_m2, std::exp(-dt_s / tau_s)));
+  }
+  // The first fix's error: N(0, C).
+  struct Stationary {
+    Eigen::Matrix3d S;
+    template <typename T>
+    bool operator()(const T* error, T* r) const {
+      Eigen::Map<Eigen::Matrix<T, 3, 1>> out(r);
+      out = S.cast<T>() * Eigen::Map<const Eigen::Matrix<T, 3, 1>>(error);
+      return true;
+    }
+  };
+  static ceres::CostFunction* CreateStationary(const Eigen::Matrix3d& stationary_covariance_m2) {
+    return new ceres::AutoDiffCostFunction<Stationary, 3, 3>(
+        new Stationary{Eigen::LLT<Eigen::Matrix3d>(stationary_covariance_m2.inverse()).matrixL().transpose()});
+  }
+
+ private:
+  double phi_;
+  Eigen::Matrix3d S_;
+};
+
 class WheelSpeedFactor {
  public:
   WheelSpeedFactor(double speed_m_s, double sigma_m_s) : w_(speed_m_s), inv_sigma_(1.0 / sigma_m_s) {}

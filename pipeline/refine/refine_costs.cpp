@@ -17,6 +17,16 @@ ceres::CostFunction* makeGnssPositionCost(const Eigen::Vector3d& z, const Eigen:
                                           const Eigen::Vector3d& lever, double dt_s) {
   return GnssPositionFactor::Create(z, cov, lever, dt_s);
 }
+ceres::CostFunction* makeGnssPositionWithErrorCost(const Eigen::Vector3d& z, const Eigen::Matrix3d& cov,
+                                                   const Eigen::Vector3d& lever, double dt_s) {
+  return GnssPositionWithErrorFactor::Create(z, cov, lever, dt_s);
+}
+ceres::CostFunction* makeGnssErrorProcessCost(const Eigen::Matrix3d& cov, double dt_s, double tau_s) {
+  return GnssErrorProcessFactor::Create(cov, dt_s, tau_s);
+}
+ceres::CostFunction* makeGnssErrorStationaryCost(const Eigen::Matrix3d& cov) {
+  return GnssErrorProcessFactor::CreateStationary(cov);
+}
 ceres::CostFunction* makeWheelSpeedCost(double speed_m_s, double sigma_m_s) {
   return WheelSpeedFactor::Create(speed_m_s, sigma_m_s);
 }

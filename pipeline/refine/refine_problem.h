@@ -45,6 +45,7 @@ struct RefineInput {
   imu::ImuNoise noise;
   std::vector<GnssPosition> gnss;           // RTK fixes (empty: unanchored, see RefineConfig)
   Eigen::Vector3d lever_arm_imu_m = Eigen::Vector3d::Zero();  // antenna in the IMU frame
+  Eigen::Vector3d lidar_origin_imu_m = Eigen::Vector3d::Zero();  // where the LiDAR's rays start, IMU frame
   std::vector<WheelSpeedSample> wheel;      // used when RefineConfig::use_wheel_odometer
 };
 
@@ -75,6 +76,13 @@ struct RefineConfig {
   // about it comes from the curvature inside their voxels seen from changing viewpoints and is
   // biased (measured in docs/REFINE.md). 0: every plane is free.
   double plane_parallel_angle_deg = 0.0;
+  // Plane observations whose centroid is farther than this from the LiDAR are not used (0: all).
+  // Far lining is seen at grazing incidence, where its relief (joint grooves, bolt pockets) hides a
+  // different part of each voxel from each viewpoint; a forward-looking LiDAR always looks from
+  // behind, so the error has one sign: at the true poses such observations pull their keyframes
+  // towards the landmark by about 0.1 % of the range, and the refined run shrank along the track
+  // by 0.17 % (docs/REFINE.md).
+  double max_plane_range_m = 8.0;
   // Edges: an observation joins the edge landmark whose line passes within edge_match_distance_m
   // of its centre, within edge_match_angle_deg, overlapping it along the line; else it starts one.
   bool use_edges = true;
@@ -90,10 +98,14 @@ struct RefineConfig {
   double huber_whitened = 3.0;        // Huber threshold on a LiDAR residual block's whitened norm
   // RTK fixes: the fix's covariance times this squared (RTK errors are time-correlated; 1 keeps them).
   double gnss_sigma_scale = 1.0;
+  // The share of each fix's variance that is time-correlated (first-order Gauss-Markov with time
+  // constant gnss_correlation_s), estimated as an error state per fix; 0: fixes independent.
+  double gnss_correlated_fraction = 0.5;
+  double gnss_correlation_s = 20.0;
   double gnss_max_dt_s = 0.06;        // a fix further than this from every keyframe is not used
   // Weak priors on the first keyframe's pose that keep the gauge defined however few fixes there are.
   double first_pose_sigma_m = 10.0, first_pose_sigma_rad = 0.05;
-  // The biases at the first keyframe: the start alignment's (odometry's) with the IMU's turn-on
+  // The biases at the first keyframe: zero with the IMU's turn-on
   // spread. At rest the accelerometer cannot tell a horizontal bias from a tilt (f = -R^T g + b),
   // and on a straight track at constant speed it still cannot; without this prior the tilt is
   // free, and a tilt error dt makes an along-track acceleration error g dt (0.5 mrad: 1.6 m in
@@ -124,6 +136,7 @@ struct RoundSummary {
   std::size_t plane_landmarks = 0, rail_landmarks = 0, edge_landmarks = 0;
   std::size_t parallel_plane_landmarks = 0;  // held parallel to the track (plane_parallel_angle_deg)
   std::size_t plane_observations = 0, rail_observations = 0, edge_observations = 0, rejected_observations = 0;
+  std::size_t far_plane_observations = 0;  // beyond max_plane_range_m, not used
   int iterations = 0;
   double initial_cost = 0.0, final_cost = 0.0;
   double time_s = 0.0;

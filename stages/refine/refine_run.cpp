@@ -42,6 +42,8 @@ refine::RefineConfig refineConfig(const Config& c) {
   k.outlier_distance_m = c.getDouble("outlier_distance_m");
   k.outlier_angle_deg = c.getDouble("outlier_angle_deg");
   k.plane_parallel_angle_deg = c.getDouble("plane_parallel_angle_deg");
+  k.max_plane_range_m = c.getDouble("max_plane_range_m");
+  if (k.max_plane_range_m < 0) throw ConfigError("refine.max_plane_range_m: must be >= 0 (0: every plane observation)");
   if (k.plane_parallel_angle_deg < 0 || k.plane_parallel_angle_deg >= 90)
     throw ConfigError("refine.plane_parallel_angle_deg: must be in [0, 90)");
   k.plane_sigma_m = c.getDouble("plane_sigma_m");
@@ -50,6 +52,10 @@ refine::RefineConfig refineConfig(const Config& c) {
   k.thickness_weight = c.getDouble("thickness_weight");
   k.huber_whitened = c.getDouble("huber_whitened");
   k.gnss_sigma_scale = c.getDouble("gnss_sigma_scale");
+  k.gnss_correlated_fraction = c.getDouble("gnss_correlated_fraction");
+  if (k.gnss_correlated_fraction < 0 || k.gnss_correlated_fraction > 0.95)
+    throw ConfigError("refine.gnss_correlated_fraction: must be in [0, 0.95]");
+  k.gnss_correlation_s = c.getDouble("gnss_correlation_s");
   k.use_wheel_odometer = c.getBool("use_wheel_odometer");
   k.wheel_sigma_m_s = c.getDouble("wheel_sigma_m_s");
   k.wheel_scale_sigma = c.getDouble("wheel_scale_sigma");
@@ -75,6 +81,7 @@ refine::RefineConfig refineConfig(const Config& c) {
   positive(k.max_effective_points, "max_effective_points");
   positive(k.huber_whitened, "huber_whitened");
   positive(k.gnss_sigma_scale, "gnss_sigma_scale");
+  positive(k.gnss_correlation_s, "gnss_correlation_s");
   positive(k.first_accel_bias_sigma_m_s2, "accel_bias_prior_sigma_m_s2");
   positive(k.first_gyro_bias_sigma_rad_s, "gyro_bias_prior_sigma_rad_s");
   positive(k.wheel_sigma_m_s, "wheel_sigma_m_s");
@@ -217,6 +224,8 @@ void runRefinement(StageContext& ctx) {
                                                      rig.gnss->lever_arm_m[2])
                                    : Eigen::Vector3d::Zero();
   input.noise = imuNoiseOf(rig);
+  const auto& lidarAt = rig.lidar.T_imu_lidar.translation_m;
+  input.lidar_origin_imu_m = Eigen::Vector3d(lidarAt[0], lidarAt[1], lidarAt[2]);
   if (config.use_wheel_odometer) {
     if (!in.hasWheel())
       throw InputError((ingestDir / "wheel.bin").string() + ": no wheel speeds, but refine.use_wheel_odometer is set");
@@ -305,6 +314,7 @@ void runRefinement(StageContext& ctx) {
                       {"parallel_plane_landmarks", s.parallel_plane_landmarks},
                       {"edge_observations", s.edge_observations},
                       {"rejected_observations", s.rejected_observations},
+                      {"far_plane_observations", s.far_plane_observations},
                       {"iterations", s.iterations},
                       {"initial_cost", s.initial_cost},
                       {"final_cost", s.final_cost},

@@ -66,6 +66,30 @@ TEST(LandmarkAssociation, AnObservationOffThePlaneIsAnOutlierAndTooFewViewsMakeN
   EXPECT_EQ(a.rejected_observations, 1u);
 }
 
+TEST(LandmarkAssociation, PlaneObservationsBeyondTheRangeLimitAreNotUsed) {
+  std::mt19937 rng(3);
+  // Keyframes at x = 0, -2, ..., -10 look at a wall patch around x = 3: ranges about 4 to 13 m.
+  const int n = 6;
+  std::vector<Eigen::Isometry3d> T(n, Eigen::Isometry3d::Identity());
+  for (int k = 0; k < n; ++k) T[k].translation() = Eigen::Vector3d(-2.0 * k, 0.0, 0.0);
+  std::vector<FrameFeatures> f(n);
+  for (int k = 0; k < n; ++k) f[k].planes.push_back(patch(T[k], {3.25, 2.25, 1.25}, {0.4, 0, 0}, {0, 0, 0.4}, 0.002, rng));
+  const Eigen::Vector3d lidar(0.5, 0.0, 0.0);  // ranges from the LiDAR, 0.5 m ahead of the IMU
+  RefineConfig cfg;
+  cfg.max_plane_range_m = 8.0;
+  const auto a = associateLandmarks(T, f, cfg, lidar);
+  // |(3.25 + 2k - 0.5, 2.25, 1.25)| <= 8 for k = 0, 1, 2 only.
+  ASSERT_EQ(a.planes.size(), 1u);
+  EXPECT_EQ(a.planes[0].observations.size(), 3u);
+  EXPECT_EQ(a.far_observations, 3u);
+  for (const auto& o : a.planes[0].observations) EXPECT_LE(o.keyframe, 2u);
+  cfg.max_plane_range_m = 0.0;  // off: every observation
+  const auto all = associateLandmarks(T, f, cfg, lidar);
+  ASSERT_EQ(all.planes.size(), 1u);
+  EXPECT_EQ(all.planes[0].observations.size(), 6u);
+  EXPECT_EQ(all.far_observations, 0u);
+}
+
 TEST(LandmarkAssociation, EdgesJoinTheLineTheyLieOnWhereverTheirCentresAre) {
   std::mt19937 rng(4);
   const auto T = posesAlongX(6, 0.5);

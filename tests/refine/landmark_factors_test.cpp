@@ -111,6 +111,45 @@ TEST(GnssPositionFactor, MeasuresTheAntennaThroughTheLeverArmAndTheTimeOffset) {
   EXPECT_NEAR(r[0], 0.0, 1e-12);
 }
 
+TEST(GnssPositionWithErrorFactor, TheErrorStateExplainsTheOffset) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(10, 20, 1);
+  const auto pose = poseBlock(T);
+  const double sb[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const Eigen::Vector3d lever(0.0, 0.0, 1.5);
+  const Eigen::Vector3d z(10.03, 20.0, 2.5);  // the antenna plus a 3 cm error east
+  const Eigen::Matrix3d white = Eigen::Vector3d(1e-4, 1e-4, 4e-4).asDiagonal();  // 1 cm, 2 cm
+  double r[3];
+  const double none[3] = {0, 0, 0}, east[3] = {0.03, 0, 0};
+  GnssPositionWithErrorFactor(z, white, lever, 0.0)(pose.data(), sb, none, r);
+  EXPECT_NEAR(r[0], -3.0, 1e-9);  // three white sigmas
+  GnssPositionWithErrorFactor(z, white, lever, 0.0)(pose.data(), sb, east, r);
+  EXPECT_NEAR(Eigen::Vector3d(r[0], r[1], r[2]).norm(), 0.0, 1e-9);
+}
+
+TEST(GnssErrorProcessFactor, IsTheGaussMarkovTransitionWhitened) {
+  std::mt19937 rng(8);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Eigen::Matrix3d C = Eigen::Vector3d(2e-4, 2e-4, 8e-4).asDiagonal();
+  const double tau = 20.0;
+  for (double dt : {0.1, 1.0, 30.0}) {
+    const double phi = std::exp(-dt / tau);
+    const double a[3] = {n(rng) * 0.01, n(rng) * 0.01, n(rng) * 0.02};
+    const double b[3] = {n(rng) * 0.01, n(rng) * 0.01, n(rng) * 0.02};
+    double r[3];
+    GnssErrorProcessFactor(C, phi)(a, b, r);
+    const Eigen::Vector3d d = Eigen::Map<const Eigen::Vector3d>(b) - phi * Eigen::Map<const Eigen::Vector3d>(a);
+    const double expected = d.dot(((1 - phi * phi) * C).inverse() * d);
+    EXPECT_NEAR(Eigen::Vector3d(r[0], r[1], r[2]).squaredNorm(), expected, 1e-9 * (1 + expected));
+  }
+  // A short step barely lets the error change: the same 1 cm change costs more over 0.1 s than 30 s.
+  const double a[3] = {0, 0, 0}, b[3] = {0.01, 0, 0};
+  double r1[3], r30[3];
+  GnssErrorProcessFactor(C, std::exp(-0.1 / tau))(a, b, r1);
+  GnssErrorProcessFactor(C, std::exp(-30.0 / tau))(a, b, r30);
+  EXPECT_GT(std::abs(r1[0]), 5 * std::abs(r30[0]));
+}
+
 TEST(WheelSpeedFactor, ComparesTheScaledWheelSpeedWithTheForwardSpeed) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();

@@ -101,7 +101,7 @@ class Refine(TmpCase):
                 start = self.start_error_m(run)
                 results.append((seed, odo, ref, start))
                 # Each seed within 10 cm of the truth unaligned (the odometry: 6 to 19 cm on these seeds).
-                self.assertLess(ref, 0.10, f"seed {seed}: refined ATE {ref:.3f} m (odometry {odo:.3f} m), unaligned")
+                self.assertLess(ref, 0.08, f"seed {seed}: refined ATE {ref:.3f} m (odometry {odo:.3f} m), unaligned")
                 self.assertLess(start, 0.05, f"seed {seed}: start {start:.3f} m from the truth")
                 for name, schema in (("georef.json", "refine_georef.schema.json"),
                                      ("uncertainty.json", "refine_uncertainty.schema.json"),
