@@ -58,7 +58,7 @@ void BM_VoxelizeAndFilter(benchmark::State& state) {
   cfg.radius_m = state.range(1) / 1000.0;
   std::size_t voxels = 0, mem = 0, removed = 0;
   for (auto _ : state) {
-    VoxelGrid grid(0.02, 1 << 20);
+    VoxelGrid grid(0.02);
     grid.add(pts.data(), pts.size());
     mem = grid.memoryBytes();
     auto v = grid.take();
@@ -76,7 +76,7 @@ void BM_VoxelizeAndFilter(benchmark::State& state) {
 void BM_VoxelizeOnly(benchmark::State& state) {
   const auto& pts = tunnelPoints(state.range(0));
   for (auto _ : state) {
-    VoxelGrid grid(0.02, 1 << 20);
+    VoxelGrid grid(0.02);
     grid.add(pts.data(), pts.size());
     auto v = grid.take();
     benchmark::DoNotOptimize(v.data());
@@ -88,7 +88,7 @@ void BM_VoxelizeOnly(benchmark::State& state) {
 void BM_FilterOnly(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(2));
   const auto& pts = tunnelPoints(state.range(0));
-  VoxelGrid grid(0.02, 1 << 20);
+  VoxelGrid grid(0.02);
   grid.add(pts.data(), pts.size());
   const auto voxels = grid.take();
   OutlierFilterConfig cfg;
@@ -107,7 +107,7 @@ void BM_FilterOnly(benchmark::State& state) {
 // PCL on the same voxels: StatisticalOutlierRemoval (k = 8, 3 sigma) and RadiusOutlierRemoval.
 void BM_PclFilters(benchmark::State& state) {
   const auto& pts = tunnelPoints(state.range(0));
-  VoxelGrid grid(0.02, 1 << 20);
+  VoxelGrid grid(0.02);
   grid.add(pts.data(), pts.size());
   const auto voxels = grid.take();
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);

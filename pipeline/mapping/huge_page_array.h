@@ -4,6 +4,7 @@
 // hundreds of megabytes read at random, and on this (virtualised) machine a 4 KiB page's TLB miss
 // costs more than the cache miss itself (docs/BENCHMARKS.md: 2-3x faster voxelization).
 #include <cstddef>
+#include <cstdlib>
 #include <cstring>
 #include <new>
 #include <type_traits>
@@ -59,6 +60,40 @@ class HugePageArray {
   }
   T* data_ = nullptr;
   std::size_t n_ = 0, bytes_ = 0;
+};
+
+// A std::allocator for large vectors (the voxels of a tile, the filters' arrays) with the same
+// huge page hint: on this virtualised machine a page fault costs microseconds, and a vector of
+// hundreds of MB in 4 KiB pages spent more time faulting its pages in than being filled (the
+// voxels of one tile: 1.5 s of 2.2 s).
+template <class T>
+struct HugePageAllocator {
+  using value_type = T;
+  HugePageAllocator() = default;
+  template <class U>
+  HugePageAllocator(const HugePageAllocator<U>&) {}
+  static constexpr std::size_t kLarge = std::size_t(2) << 20;
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kLarge) {
+      void* p = std::malloc(bytes ? bytes : 1);
+      if (!p) throw std::bad_alloc();
+      return static_cast<T*>(p);
+    }
+    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    ::madvise(p, bytes, MADV_HUGEPAGE);
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kLarge) std::free(p);
+    else ::munmap(p, bytes);
+  }
+  template <class U>
+  bool operator==(const HugePageAllocator<U>&) const { return true; }
+  template <class U>
+  bool operator!=(const HugePageAllocator<U>&) const { return false; }
 };
 
 }  // namespace metroloc::mapping

@@ -38,7 +38,7 @@ struct Cell {
 // cells in that order.
 class CellIndex {
  public:
-  CellIndex(const std::vector<MapVoxel>& v, double cell) {
+  CellIndex(const MapVoxels& v, double cell) {
     const double inv = 1.0 / cell;
     const std::size_t n = v.size();
     HugePageArray<Keyed> keyed(n);
@@ -76,7 +76,7 @@ class CellIndex {
 
 }  // namespace
 
-OutlierFilterResult filterOutliers(std::vector<MapVoxel>& voxels, const OutlierFilterConfig& config) {
+OutlierFilterResult filterOutliers(MapVoxels& voxels, const OutlierFilterConfig& config) {
   if (!(config.radius_m > 0)) throw std::invalid_argument("outlier filter: radius_m must be > 0");
   if (config.radius_min_neighbors < 0 || config.statistical_k < 0 || config.statistical_k > 64)
     throw std::invalid_argument("outlier filter: radius_min_neighbors must be >= 0 and statistical_k in 0..64");

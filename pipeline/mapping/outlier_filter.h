@@ -36,6 +36,6 @@ struct OutlierFilterResult {
 
 // Removes the outliers from `voxels` (order kept). Runs in parallel (TBB). Throws
 // std::invalid_argument for a radius that is not positive or negative counts.
-OutlierFilterResult filterOutliers(std::vector<MapVoxel>& voxels, const OutlierFilterConfig& config);
+OutlierFilterResult filterOutliers(MapVoxels& voxels, const OutlierFilterConfig& config);
 
 }  // namespace metroloc::mapping

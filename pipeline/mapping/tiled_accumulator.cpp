@@ -30,7 +30,7 @@ TileRange TiledAccumulator::range(int tile) const {
 std::map<int, std::unique_ptr<VoxelGrid>>::iterator TiledAccumulator::gridOf(int tile) {
   auto it = open_.find(tile);
   if (it != open_.end()) return it;
-  return open_.emplace(tile, std::make_unique<VoxelGrid>(leaf_, expected_voxels_)).first;
+  return open_.emplace(tile, std::make_unique<VoxelGrid>(leaf_)).first;
 }
 
 void TiledAccumulator::addTo(int tile, const Eigen::Vector3d& p, float intensity, double t_s, double s_m, bool rail) {
@@ -78,8 +78,6 @@ FinishedTile TiledAccumulator::finish(int tile) {
   auto it = open_.find(tile);
   if (it != open_.end()) {
     f.points = it->second->points();
-    // The next tile's table sized for as many voxels (no rehashing, no fresh pages mid-tile).
-    expected_voxels_ = std::max<std::size_t>(expected_voxels_, it->second->voxels() + it->second->voxels() / 4);
     f.voxels = it->second->take();
     for (auto& v : f.voxels) v.chainage_m += static_cast<float>(f.range.begin_m);
     open_.erase(it);

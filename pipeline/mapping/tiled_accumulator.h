@@ -23,7 +23,7 @@ struct TileRange {
 
 struct FinishedTile {
   TileRange range;
-  std::vector<MapVoxel> voxels;  // chainage_m absolute (tile reference added back)
+  MapVoxels voxels;  // chainage_m absolute (tile reference added back)
   std::uint64_t points = 0;      // points that went in (overlap points in both tiles)
 };
 
@@ -49,7 +49,7 @@ class TiledAccumulator {
 
   std::uint64_t latePoints() const { return late_; }
   std::size_t openTiles() const { return open_.size(); }
-  // The voxel tables of the open tiles.
+  // The voxel grids of the open tiles (chunk buffers and runs).
   std::size_t openMemoryBytes() const;
 
  private:
@@ -61,7 +61,6 @@ class TiledAccumulator {
   std::map<int, std::unique_ptr<VoxelGrid>> open_;
   std::vector<bool> finished_;
   std::uint64_t late_ = 0;
-  std::size_t expected_voxels_ = 1 << 20;
   std::map<int, std::vector<PointSample>> batches_;
 };
 

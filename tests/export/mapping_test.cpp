@@ -1,6 +1,8 @@
 // pipeline/mapping: the trajectory sampler, the voxel grid, the outlier filters, the tiles.
 #include <cmath>
+#include <map>
 #include <random>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -94,10 +96,117 @@ TEST(VoxelGrid, BatchEqualsSingleAndGrowsPastManyVoxels) {
   for (std::size_t i = 0; i < va.size(); ++i) ASSERT_EQ(va[i].p, vb[i].p);
 }
 
+// The sort-based grid against a plain map of sums, with chunks of 1, 7 and 2^20 points (one
+// chunk, or many runs merged): the same voxels, counts, times and rail counts, means to float
+// rounding, sorted by key.
+TEST(VoxelGrid, SortedChunksEqualAReferenceMap) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  std::vector<PointSample> pts;
+  for (int i = 0; i < 20000; ++i)  // clustered: many points a voxel, some voxels hit by one
+    pts.push_back({{u(rng), u(rng) * 0.5, u(rng) * 0.2 - 5.0}, 100.0 - 0.01 * i, float(i % 97), float(i % 13), i % 3 == 0});
+  struct Ref {
+    double sx = 0, sy = 0, sz = 0, si = 0, sc = 0;
+    std::uint32_t n = 0, rail = 0;
+    double t0 = INFINITY, t1 = -INFINITY;
+  };
+  std::map<std::array<int, 3>, Ref> ref;
+  for (const auto& q : pts) {
+    const std::array<int, 3> k{int(std::floor(q.p.x() / 0.02)), int(std::floor(q.p.y() / 0.02)), int(std::floor(q.p.z() / 0.02))};
+    Ref& r = ref[k];
+    r.sx += q.p.x(), r.sy += q.p.y(), r.sz += q.p.z(), r.si += q.intensity, r.sc += q.chainage_m;
+    r.n += 1, r.rail += q.rail;
+    r.t0 = std::min(r.t0, q.t_s), r.t1 = std::max(r.t1, q.t_s);
+  }
+  for (std::size_t chunk : {std::size_t(1), std::size_t(7), std::size_t(1) << 20}) {
+    VoxelGrid g(0.02, chunk);
+    g.add(pts.data(), pts.size() / 2);
+    for (std::size_t i = pts.size() / 2; i < pts.size(); ++i) g.add(pts[i].p, pts[i].intensity, pts[i].t_s, pts[i].chainage_m, pts[i].rail);
+    EXPECT_EQ(g.voxels(), ref.size());
+    const auto v = g.take();
+    ASSERT_EQ(v.size(), ref.size()) << chunk;
+    std::size_t i = 0;
+    for (const auto& [k, r] : ref) {  // std::map order is (i, j, k): the grid's
+      const MapVoxel& m = v[i++];
+      ASSERT_EQ(m.ijk, Eigen::Vector3i(k[0], k[1], k[2])) << chunk;
+      ASSERT_EQ(m.count, r.n);
+      ASSERT_EQ(m.rail, r.rail);
+      ASSERT_EQ(m.t_first_s, r.t0);
+      ASSERT_EQ(m.t_last_s, r.t1);
+      ASSERT_NEAR(m.p.x(), r.sx / r.n, 1e-6);
+      ASSERT_NEAR(m.p.y(), r.sy / r.n, 1e-6);
+      ASSERT_NEAR(m.p.z(), r.sz / r.n, 1e-6);
+      ASSERT_NEAR(m.intensity, r.si / r.n, 1e-3);
+      ASSERT_NEAR(m.chainage_m, r.sc / r.n, 1e-4);
+      for (int a = 0; a < 3; ++a) ASSERT_EQ(std::floor(m.p[a] / 0.02), m.ijk[a]);  // inside its voxel
+    }
+  }
+}
+
+// The filters against brute force: clusters, a sparse haze and lone points, every pair's
+// distance computed; the same points removed by each filter.
+TEST(OutlierFilter, EqualsBruteForce) {
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> n(0.0, 0.02);
+  std::uniform_real_distribution<double> u(0.0, 1.5);
+  MapVoxels v;
+  auto add = [&](const Eigen::Vector3d& p) {
+    MapVoxel m;
+    m.p = p;
+    m.count = std::uint32_t(v.size());  // the voxel's identity
+    v.push_back(m);
+  };
+  for (int c = 0; c < 40; ++c) {
+    const Eigen::Vector3d centre(u(rng), u(rng), u(rng));
+    for (int i = 0; i < 60; ++i) add(centre + Eigen::Vector3d(n(rng), n(rng), n(rng)));
+  }
+  for (int i = 0; i < 1500; ++i) add(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  std::shuffle(v.begin(), v.end(), rng);
+  OutlierFilterConfig c;
+  c.radius_m = 0.1;
+  c.radius_min_neighbors = 3;
+  c.statistical_k = 8;
+  c.statistical_std_ratio = 1.0;
+  // Brute force (double distances; the filter's floats agree away from ties).
+  const std::size_t N = v.size();
+  std::vector<float> mean(N);
+  std::vector<bool> radius_out(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    std::vector<double> d;
+    for (std::size_t j = 0; j < N; ++j)
+      if (j != i && (v[j].p - v[i].p).norm() <= c.radius_m) d.push_back((v[j].p - v[i].p).norm());
+    std::sort(d.begin(), d.end());
+    radius_out[i] = int(d.size()) < c.radius_min_neighbors;
+    double s = 0;
+    for (int k = 0; k < c.statistical_k; ++k) s += k < int(d.size()) ? d[k] : c.radius_m;
+    mean[i] = float(s / c.statistical_k);
+  }
+  double m1 = 0, m2 = 0;
+  for (float x : mean) m1 += x, m2 += double(x) * x;
+  m1 /= N;
+  const double limit = m1 + c.statistical_std_ratio * std::sqrt(m2 / N - m1 * m1);
+  std::set<std::uint32_t> kept;
+  std::size_t by_radius = 0, by_stat = 0;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (radius_out[i]) ++by_radius;
+    else if (mean[i] > limit) ++by_stat;
+    else kept.insert(v[i].count);
+  }
+  ASSERT_GT(by_radius, 50u);
+  ASSERT_GT(by_stat, 50u);
+  auto w = v;
+  const auto r = filterOutliers(w, c);
+  EXPECT_EQ(r.removed_radius, by_radius);
+  EXPECT_EQ(r.removed_statistical, by_stat);
+  std::set<std::uint32_t> got;
+  for (const auto& m : w) got.insert(m.count);
+  EXPECT_EQ(got, kept);
+}
+
 // A plane of voxels 2 cm apart with noise, and lone voxels off it: the radius filter removes the
 // lone ones and nothing of the plane; the statistical filter removes the few far ones.
 TEST(OutlierFilter, RemovesLoneVoxelsKeepsTheSurface) {
-  std::vector<MapVoxel> v;
+  MapVoxels v;
   std::mt19937_64 rng(11);
   std::normal_distribution<double> n(0.0, 0.003);
   for (int i = 0; i < 200; ++i)
@@ -156,7 +265,7 @@ TEST(OutlierFilter, RemovesLoneVoxelsKeepsTheSurface) {
 
 TEST(OutlierFilter, RadiusCountIsExactAcrossCells) {
   // Points on a line 1 cm apart: each has exactly 2 * 4 = 8 neighbours within 4.5 cm (the ends fewer).
-  std::vector<MapVoxel> v;
+  MapVoxels v;
   for (int i = 0; i < 1000; ++i) {
     MapVoxel m;
     m.p = Eigen::Vector3d(-5.0 + 0.01 * i, 0.013, -0.007);
