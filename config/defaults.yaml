@@ -194,6 +194,14 @@ export:
   draco_compression_level: 7
   # OpenVDB: voxel edge of the point data grid, metres (the density grid uses voxel_leaf_m).
   vdb_point_voxel_m: 0.2
+  # Camera colour (when rig.yaml has a camera and ingest/ its images): each point takes the mean
+  # colour of the images of its sweep that see it, a voxel the mean of its coloured points; false:
+  # no colour (LAS point format 6). Occlusion: a depth buffer of the sweep's LiDAR points in blocks
+  # of colour_block_px pixels; a point more than colour_depth_tolerance_m (or 3 % of its depth)
+  # behind its block's nearest point is hidden. docs/EXPORT.md.
+  camera_colour: true
+  colour_block_px: 8
+  colour_depth_tolerance_m: 0.1
 
 evaluate:
   # Completeness: share of the true surface within this distance of some map point, metres.

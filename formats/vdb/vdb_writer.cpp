@@ -35,7 +35,8 @@ void addAttribute(openvdb::points::PointDataGrid& grid, const openvdb::tools::Po
 void writeVdbMap(const fs::path& path, const VdbMap& map) {
   if (map.ijk.size() != map.density.size()) throw std::invalid_argument("vdb: ijk and density differ in size");
   const std::size_t n = map.points.size();
-  for (std::size_t s : {map.intensity.size(), map.count.size(), map.gps_time.size(), map.classification.size()})
+  for (std::size_t s : {map.intensity.size(), map.count.size(), map.gps_time.size(), map.classification.size(),
+                        map.colour.size(), map.coloured.size()})
     if (s != 0 && s != n) throw std::invalid_argument("vdb: a point attribute is not one per point");
   if (!(map.voxel_size_m > 0) || !(map.point_voxel_size_m > 0)) throw std::invalid_argument("vdb: voxel sizes must be > 0");
   openvdb::initialize();
@@ -70,6 +71,12 @@ void writeVdbMap(const fs::path& path, const VdbMap& map) {
   addAttribute<std::int32_t>(*points, *index, "count", map.count);
   addAttribute<double>(*points, *index, "gps_time", map.gps_time);
   addAttribute<std::int32_t>(*points, *index, "classification", map.classification);
+  if (!map.colour.empty()) {
+    std::vector<openvdb::Vec3f> cd(n);
+    for (std::size_t i = 0; i < n; ++i) cd[i] = openvdb::Vec3f(map.colour[i][0], map.colour[i][1], map.colour[i][2]);
+    addAttribute<openvdb::Vec3f>(*points, *index, "Cd", cd);
+  }
+  addAttribute<std::int32_t>(*points, *index, "coloured", map.coloured);
   addMetadata(*points, map);
 
   const fs::path partial = path.string() + ".partial";

@@ -28,6 +28,8 @@ struct VdbMap {
   std::vector<std::int32_t> count;
   std::vector<double> gps_time;
   std::vector<std::int32_t> classification;
+  std::vector<std::array<float, 3>> colour;  // "Cd": linear 0..1 of the 8-bit camera colour (r, g, b)
+  std::vector<std::int32_t> coloured;        // "coloured": 1 where a camera saw the point, else 0 (Cd 0)
   // Metadata on both grids.
   std::map<std::string, std::string> string_metadata;
   std::map<std::string, double> double_metadata;

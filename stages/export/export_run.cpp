@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "export_colour.h"
 #include "export_tile_writer.h"
 #include "formats/ingest/reader.h"
 #include "formats/odometry/feature_records.h"
@@ -37,6 +38,8 @@ struct ExportConfig {
   double draco_max_error_m;
   int draco_compression_level;
   double vdb_point_voxel_m;
+  bool camera_colour;
+  mapping::ColourOptions colour;
 };
 
 ExportConfig exportConfig(const Config& c) {
@@ -63,6 +66,11 @@ ExportConfig exportConfig(const Config& c) {
   k.draco_max_error_m = c.getDouble("draco_max_error_m");
   k.draco_compression_level = c.getInt("draco_compression_level");
   k.vdb_point_voxel_m = c.getDouble("vdb_point_voxel_m");
+  k.camera_colour = c.getBool("camera_colour");
+  k.colour.block_px = c.getInt("colour_block_px");
+  k.colour.depth_tolerance_m = c.getDouble("colour_depth_tolerance_m");
+  if (k.colour.block_px < 1) throw ConfigError("export.colour_block_px: must be >= 1");
+  if (!(k.colour.depth_tolerance_m >= 0)) throw ConfigError("export.colour_depth_tolerance_m: must be >= 0");
   auto positive = [](double v, const char* key) {
     if (!(v > 0)) throw ConfigError(std::string("export.") + key + ": must be > 0");
   };
@@ -205,6 +213,14 @@ void runExport(StageContext& ctx) {
     }
   }
 
+  // Camera colour when the rig has a camera and ingest/ its images.
+  std::optional<ExportColour> colour;
+  if (cfg.camera_colour && rig.camera && in.hasCamera() && !in.cameraImages().empty()) {
+    ctx.readInput("ingest/camera_index.bin");
+    ctx.readInput("ingest/camera.bin");
+    colour.emplace(rig, in, cfg.colour);
+  }
+
   const auto frames = in.lidarFrames();
   if (frames.empty()) throw InputError((ingestDir / "lidar_index.bin").string() + ": no LiDAR frames");
   mapping::TiledAccumulator acc(cfg.leaf_m, cfg.tile_length_m, cfg.tile_overlap_m, sampler->length());
@@ -222,6 +238,7 @@ void runExport(StageContext& ctx) {
   tw.vdb_point_voxel_m = cfg.vdb_point_voxel_m;
   tw.gps_time = gpsTimeBaseFor(frames.front().t_start_s);
   tw.crs_spec = cfg.crs;
+  tw.colour = colour.has_value();
   TileTotals totals;
   nlohmann::json tiles = nlohmann::json::array();
   std::size_t peak_open_bytes = 0, peak_open_tiles = 0;
@@ -233,7 +250,7 @@ void runExport(StageContext& ctx) {
   };
 
   std::uint64_t read = 0, beyond_range = 0, no_pose = 0, added = 0, rail_points = 0;
-  double accumulate_s = 0;
+  double accumulate_s = 0, colour_s = 0;
   const double min_r2 = cfg.min_range_m * cfg.min_range_m, max_r2 = cfg.max_range_m * cfg.max_range_m;
   FramePoses poses;
   std::vector<mapping::PointSample> batch;
@@ -280,6 +297,11 @@ void runExport(StageContext& ctx) {
       }
       batch.push_back({w, t, q.intensity, static_cast<float>(s_mid + (w - c_mid).dot(dir)), is_rail});
     }
+    if (colour) {
+      const auto t_colour = Clock::now();
+      colour->colourSweep(t0, t1, *sampler, cfg.max_pose_gap_s, batch);
+      colour_s += std::chrono::duration<double>(Clock::now() - t_colour).count();
+    }
     acc.add(batch);
     added += batch.size();
     accumulate_s += std::chrono::duration<double>(Clock::now() - t_start).count();
@@ -317,10 +339,19 @@ void runExport(StageContext& ctx) {
       {"tile_overlap_m", cfg.tile_overlap_m},
       {"chainage_m", {0.0, sampler->length()}},
       {"formats", cfg.formats},
+      {"colour", colour ? nlohmann::json{{"source", "camera"},
+                                         {"description", "mean colour of the camera images of each point's sweep that see it (depth buffer of the sweep's LiDAR points); a voxel the mean of its coloured points; voxels no camera saw have none (LAS RGB 0, 0, 0; every colour seen is at least 1 of 65535)"},
+                                         {"images_used", colour->imagesUsed()},
+                                         {"images_unreadable", colour->imagesUnreadable()},
+                                         {"images_without_pose", colour->imagesWithoutPose()},
+                                         {"points_coloured", colour->pointsColoured()}}
+                        : nlohmann::json{{"source", nullptr},
+                                         {"description", cfg.camera_colour ? "no camera in ingest/rig.yaml or no images" : "off (export.camera_colour false)"}}},
       {"counts", {{"points_read", read}, {"points_out_of_range", beyond_range}, {"points_without_pose", no_pose},
                   {"points_accumulated", added}, {"rail_points", rail_points}, {"points_late", acc.latePoints()},
                   {"voxels", totals.voxels}, {"removed_radius", totals.removed_radius},
                   {"removed_statistical", totals.removed_statistical}, {"points_written", totals.written},
+                  {"coloured_points", totals.coloured},
                   {"core_points", totals.core}}},
       {"tiles", tiles}};
   writeJsonFile(ctx.out() / "map.json", doc);
@@ -334,11 +365,19 @@ void runExport(StageContext& ctx) {
   ctx.count("removed_radius", double(totals.removed_radius));
   ctx.count("removed_statistical", double(totals.removed_statistical));
   ctx.count("points_written", double(totals.written));
+  ctx.count("coloured_points", double(totals.coloured));
+  if (colour) {
+    ctx.count("camera_images_used", double(colour->imagesUsed()));
+    ctx.count("lidar_points_coloured", double(colour->pointsColoured()));
+    if (colour->imagesUnreadable() > 0)
+      ctx.warn(std::to_string(colour->imagesUnreadable()) + " camera images could not be decoded or were not of the rig's size and were skipped");
+  }
   ctx.count("core_points", double(totals.core));
   ctx.count("tiles", double(tiles.size()));
   ctx.count("peak_open_tiles", double(peak_open_tiles));
   ctx.count("peak_open_voxel_bytes", double(peak_open_bytes));
   ctx.count("time_accumulate_s", accumulate_s);
+  ctx.count("time_colour_s", colour_s);
   ctx.count("time_filter_s", totals.filter_s);
   ctx.count("time_georef_s", totals.georef_s);
   ctx.count("time_write_s", totals.write_s);

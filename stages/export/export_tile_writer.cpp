@@ -31,6 +31,9 @@ std::uint8_t classOf(const mapping::MapVoxel& v) {
   return 2 * v.rail > v.count ? LasClass::kRail : LasClass::kUnclassified;
 }
 
+// 8-bit camera colour to LAS's 16 bits; a colour seen is at least 1, so that (0, 0, 0) means none.
+std::uint16_t las16(std::uint8_t c) { return std::max<std::uint16_t>(std::uint16_t(c) * 257, 1); }
+
 std::uint16_t intensityOf(const mapping::MapVoxel& v) {
   return static_cast<std::uint16_t>(std::clamp(std::lround(v.intensity), 0L, 65535L));
 }
@@ -73,13 +76,14 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
   const double core_begin = r.index == 0 ? -INFINITY : r.begin_m;
   const double core_end = r.index + 1 == tile_count ? INFINITY : r.end_m;
   std::vector<std::uint8_t> core(n);
-  std::size_t n_core = 0;
+  std::size_t n_core = 0, n_coloured = 0;
   std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
   std::array<double, 3> lo_enu = lo, hi_enu = hi;
   double t_first = INFINITY, t_last = -INFINITY;
   for (std::size_t i = 0; i < n; ++i) {
     core[i] = v[i].chainage_m >= core_begin && v[i].chainage_m < core_end;
     n_core += core[i];
+    n_coloured += v[i].coloured;
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], projected[i][a]), hi[a] = std::max(hi[a], projected[i][a]);
       lo_enu[a] = std::min(lo_enu[a], v[i].p[a]), hi_enu[a] = std::max(hi_enu[a], v[i].p[a]);
@@ -89,6 +93,7 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
   totals.georef_s += since(t0);
   totals.written += n;
   totals.core += n_core;
+  totals.coloured += n_coloured;
 
   char name[32];
   std::snprintf(name, sizeof name, "tile_%04d", r.index);
@@ -101,7 +106,8 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
                       {"removed_statistical", filtered.removed_statistical},
                       {"points", n},
                       {"core_points", n_core},
-                      {"overlap_points", n - n_core}};
+                      {"overlap_points", n - n_core},
+                      {"coloured_points", n_coloured}};
   if (n == 0) {
     j["bounds"] = nullptr;
     j["bounds_enu"] = nullptr;
@@ -127,6 +133,7 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
           config.gps_time.adjusted_standard ? LasGpsTimeType::kAdjustedStandardGps : LasGpsTimeType::kWeekTime;
       o.system_identifier = "metroloc map";
       o.generating_software = "metroloc-export";
+      o.rgb = config.colour;
       if (!lasExtentFits(lo, hi, o.scale, o.offset))
         throw std::runtime_error(file.string() + ": the tile does not fit LAS int32 records at 1 mm");
       LasWriter w(file, o);
@@ -138,13 +145,14 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
         if (!core[i]) p.classification_flags = LasClassificationFlag::kOverlap;
         p.user_data = static_cast<std::uint8_t>(std::min<std::uint32_t>(v[i].count, 255));
         p.gps_time_s = v[i].t_first_s + gps;
+        if (config.colour && v[i].coloured) p.rgb = {las16(v[i].rgb[0]), las16(v[i].rgb[1]), las16(v[i].rgb[2])};
         w.add(p);
       }
       w.close();
       las_entry = fileEntry(file, fs::path("tiles") / file.filename());
       las_entry["scale"] = vec(o.scale);
       las_entry["offset"] = vec(o.offset);
-      las_entry["point_format"] = 6;
+      las_entry["point_format"] = config.colour ? 7 : 6;
     }
   };
 
@@ -156,6 +164,7 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
       c.xyz.resize(3 * n);
       c.intensity.resize(n);
       c.classification.resize(n);
+      if (config.colour) c.rgb.resize(3 * n);
       double extent = 0, max_abs = 0;
       for (int a = 0; a < 3; ++a)
         extent = std::max(extent, hi[a] - lo[a]), max_abs = std::max(max_abs, hi[a] - origin[a]);
@@ -163,6 +172,8 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
         for (int a = 0; a < 3; ++a) c.xyz[3 * i + a] = static_cast<float>(projected[i][a] - origin[a]);
         c.intensity[i] = intensityOf(v[i]);
         c.classification[i] = classOf(v[i]);
+        if (config.colour)
+          for (int a = 0; a < 3; ++a) c.rgb[3 * i + a] = v[i].coloured ? std::max<std::uint8_t>(v[i].rgb[a], 1) : 0;
       }
       DracoWriteOptions o;
       // The bound per axis so that the 3-D error stays below draco_max_error_m.
@@ -198,6 +209,7 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
       m.count.resize(n);
       m.gps_time.resize(n);
       m.classification.resize(n);
+      if (config.colour) m.colour.resize(n), m.coloured.resize(n);
       for (std::size_t i = 0; i < n; ++i) {
         for (int a = 0; a < 3; ++a) {
           m.ijk[i][a] = v[i].ijk[a];
@@ -208,6 +220,10 @@ nlohmann::json writeTile(mapping::FinishedTile& tile, int tile_count, const geor
         m.count[i] = static_cast<std::int32_t>(v[i].count);
         m.gps_time[i] = v[i].t_first_s + gps;
         m.classification[i] = classOf(v[i]);
+        if (config.colour) {
+          for (int a = 0; a < 3; ++a) m.colour[i][a] = v[i].rgb[a] / 255.0f;
+          m.coloured[i] = v[i].coloured;
+        }
       }
       const auto& o = geo.origin();
       m.string_metadata = {{"metroloc_frame", "ENU"},

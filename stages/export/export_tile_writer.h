@@ -33,10 +33,11 @@ struct TileWriterConfig {
   double vdb_point_voxel_m = 0.2;
   GpsTimeBase gps_time;
   std::string crs_spec;               // export.crs as given
+  bool colour = false;                // the points carry camera colour: LAS format 7, Draco COLOR, VDB Cd
 };
 
 struct TileTotals {
-  std::uint64_t points_in = 0, voxels = 0, removed_radius = 0, removed_statistical = 0, written = 0, core = 0;
+  std::uint64_t points_in = 0, voxels = 0, removed_radius = 0, removed_statistical = 0, written = 0, core = 0, coloured = 0;
   double filter_s = 0.0, georef_s = 0.0, write_s = 0.0;
 };
 

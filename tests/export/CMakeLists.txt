@@ -3,6 +3,10 @@ add_executable(mapping_test mapping_test.cpp)
 target_link_libraries(mapping_test PRIVATE metroloc_mapping GTest::gtest_main)
 gtest_discover_tests(mapping_test DISCOVERY_TIMEOUT 30)
 
+add_executable(camera_colour_test camera_colour_test.cpp)
+target_link_libraries(camera_colour_test PRIVATE metroloc_mapping GTest::gtest_main)
+gtest_discover_tests(camera_colour_test DISCOVERY_TIMEOUT 30)
+
 add_executable(export_formats_test export_formats_test.cpp)
 target_link_libraries(export_formats_test PRIVATE metroloc_draco_formats metroloc_vdb_formats metroloc::draco OpenVDB::openvdb GTest::gtest_main)
 gtest_discover_tests(export_formats_test DISCOVERY_TIMEOUT 30)

@@ -263,3 +263,83 @@ class Export(TmpCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class ExportColour(TmpCase):
+    """Camera colour on a short simulated run with the camera on (refine/ from the truth): point
+    format 7 read by copc, the colour the specification parser reads, the share of map points a
+    camera saw as map.json says, Draco's COLOR attribute, and colour tied to the surface: the
+    grey of the map follows the LiDAR's reflectance (both see the materials' albedo), which a
+    colour taken from the wrong pixels would not."""
+
+    @classmethod
+    def setUpClass(cls):
+        import tempfile
+        cls.root = Path(tempfile.mkdtemp(prefix="metroloc-export-colour-test-"))
+        cls.run_dir = cls.root / "run"
+        for cmd in ([SIM, "--scenario", "demo", "--seed", "21", "--run", cls.run_dir, "--set", "duration_scale=0.3",
+                     "--set", "lidar.points_per_frame=10000", "--quiet", "--threads", "2"],
+                    [INGEST, "--run", cls.run_dir, "--quiet", "--threads", "2"],
+                    ["/usr/bin/python3", MAKE_REFINE, cls.run_dir, "--from", "truth"],
+                    [EXPORT, "--run", cls.run_dir, "--quiet", "--threads", "2", *TILE]):
+            r = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600)
+            if r.returncode != 0:
+                raise RuntimeError(f"{cmd[0]}: exit {r.returncode}: {r.stderr}")
+        cls.map = json.loads((cls.run_dir / "export" / "map.json").read_text())
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.root, True)
+
+    def test_colour_in_the_three_formats(self):
+        schema = json.loads((SOURCE / "output_schema" / "export_map.schema.json").read_text())
+        jsonschema.Draft202012Validator(schema).validate(self.map)
+        self.assertEqual(self.map["colour"]["source"], "camera")
+        self.assertGreater(self.map["colour"]["images_used"], 100)
+        coloured = 0
+        for t in self.map["tiles"]:
+            if t["points"] == 0:
+                continue
+            las_file = self.run_dir / "export" / t["files"]["las"]["path"]
+            h, p, xyz = las_points(las_file)
+            self.assertEqual(h["format"], 7)
+            self.assertEqual(t["files"]["las"]["point_format"], 7)
+            b = las_file.read_bytes()
+            c = np.frombuffer(b, dtype=np.dtype([("core", "V30"), ("rgb", "<3u2")]), count=h["count"], offset=h["offset_to_points"])
+            rgb = c["rgb"].astype(np.int64)
+            seen = rgb.max(axis=1) > 0
+            self.assertEqual(int(seen.sum()), t["coloured_points"])
+            self.assertTrue((rgb[seen] > 0).all())  # a colour seen is never 0: (0, 0, 0) means none
+            coloured += int(seen.sum())
+            r = subprocess.run(["node", JS / "read_map.cjs", las_file, self.run_dir / "export" / t["files"]["drc"]["path"], "2000"],
+                               capture_output=True, text=True, timeout=120)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            js = json.loads(r.stdout)
+            self.assertEqual(js["las"]["pointDataRecordFormat"], 7)
+            step = max(1, t["points"] // 2000)
+            idx = np.arange(0, t["points"], step)[:len(js["las"]["points"])]
+            np.testing.assert_array_equal(np.array(js["las"]["points"])[:, 8:11], rgb[idx])
+            self.assertEqual(js["draco"]["numAttributes"], 4)  # position, intensity, COLOR, classification
+            # Colour follows the surface: grey against LiDAR intensity, and against it shuffled.
+            from scipy.stats import spearmanr
+            grey = rgb[seen].mean(axis=1)
+            inten = p["intensity"][seen].astype(float)
+            rho = spearmanr(grey, inten).correlation
+            shuffled = spearmanr(grey, np.random.default_rng(1).permutation(inten)).correlation
+            print(f"{t['name']}: {seen.mean():.3f} coloured, grey~intensity rho {rho:.3f} (shuffled {shuffled:.3f})")
+            self.assertGreater(rho, 0.1)
+            self.assertLess(abs(shuffled), 0.02)
+        self.assertEqual(coloured, self.map["counts"]["coloured_points"])
+        self.assertGreater(coloured, 0.5 * self.map["counts"]["points_written"])
+
+    def test_colour_off(self):
+        out = self.root / "off"
+        shutil.copytree(self.run_dir, out, symlinks=True, ignore=shutil.ignore_patterns("export"))
+        r = subprocess.run([str(EXPORT), "--run", str(out), "--quiet", "--set", "export.camera_colour=false",
+                            "--set", "export.formats=[las]", *TILE], capture_output=True, text=True, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        m = json.loads((out / "export" / "map.json").read_text())
+        self.assertIsNone(m["colour"]["source"])
+        self.assertEqual(m["counts"]["coloured_points"], 0)
+        h, _, _ = las_points(out / "export" / m["tiles"][0]["files"]["las"]["path"])
+        self.assertEqual(h["format"], 6)

@@ -19,14 +19,17 @@ async function readLas(file, n) {
   }
   const view = Las.View.create(buf.subarray(header.pointDataOffset), header);
   const get = {};
-  for (const d of ['X', 'Y', 'Z', 'Intensity', 'Classification', 'GpsTime', 'Overlap', 'UserData', 'ReturnNumber'])
+  const rgb = header.pointDataRecordFormat === 7;
+  for (const d of ['X', 'Y', 'Z', 'Intensity', 'Classification', 'GpsTime', 'Overlap', 'UserData', 'ReturnNumber',
+                   ...(rgb ? ['Red', 'Green', 'Blue'] : [])])
     get[d] = view.getter(d);
   const points = [];
   const step = Math.max(1, Math.floor(view.pointCount / n));
   let overlap = 0;
   for (let i = 0; i < view.pointCount; ++i) if (get.Overlap(i)) ++overlap;
   for (let i = 0; i < view.pointCount && points.length < n; i += step)
-    points.push([get.X(i), get.Y(i), get.Z(i), get.Intensity(i), get.Classification(i), get.GpsTime(i), get.Overlap(i), get.UserData(i)]);
+    points.push([get.X(i), get.Y(i), get.Z(i), get.Intensity(i), get.Classification(i), get.GpsTime(i), get.Overlap(i), get.UserData(i),
+                 ...(rgb ? [get.Red(i), get.Green(i), get.Blue(i)] : [])]);
   return {
     pointCount: header.pointCount, pointDataRecordFormat: header.pointDataRecordFormat, globalEncoding: header.globalEncoding,
     majorVersion: header.majorVersion, minorVersion: header.minorVersion, scale: header.scale, offset: header.offset,
