@@ -33,12 +33,21 @@ void addAttribute(openvdb::points::PointDataGrid& grid, const openvdb::tools::Po
 }  // namespace
 
 void writeVdbMap(const fs::path& path, const VdbMap& map) {
-  if (map.ijk.size() != map.density.size()) throw std::invalid_argument("vdb: ijk and density differ in size");
+  const std::string file = path.string();
+  if (map.ijk.size() != map.density.size())
+    throw std::invalid_argument(file + ": vdb: ijk (" + std::to_string(map.ijk.size()) + ") and density (" +
+                                std::to_string(map.density.size()) + ") differ in size");
   const std::size_t n = map.points.size();
-  for (std::size_t s : {map.intensity.size(), map.count.size(), map.gps_time.size(), map.classification.size(),
-                        map.colour.size(), map.coloured.size()})
-    if (s != 0 && s != n) throw std::invalid_argument("vdb: a point attribute is not one per point");
-  if (!(map.voxel_size_m > 0) || !(map.point_voxel_size_m > 0)) throw std::invalid_argument("vdb: voxel sizes must be > 0");
+  const std::pair<const char*, std::size_t> attributes[] = {
+      {"intensity", map.intensity.size()}, {"count", map.count.size()},       {"gps_time", map.gps_time.size()},
+      {"classification", map.classification.size()}, {"Cd", map.colour.size()}, {"coloured", map.coloured.size()}};
+  for (const auto& [name, size] : attributes)
+    if (size != 0 && size != n)
+      throw std::invalid_argument(file + ": vdb: attribute " + name + ": " + std::to_string(size) + " values for " +
+                                  std::to_string(n) + " points");
+  if (!(map.voxel_size_m > 0) || !(map.point_voxel_size_m > 0))
+    throw std::invalid_argument(file + ": vdb: voxel_size_m " + std::to_string(map.voxel_size_m) + " and point_voxel_size_m " +
+                                std::to_string(map.point_voxel_size_m) + ": both must be > 0");
   openvdb::initialize();
 
   auto centred = [](double size) {

@@ -113,6 +113,8 @@ TEST(VdbWriter, DensityAndPointGridsWithMetadata) {
     m.count.push_back(1 + i % 5);
     m.gps_time.push_back(4.5e8 + i * 0.001);
     m.classification.push_back(1);
+    m.colour.push_back({i / 500.0f, 0.5f, 1.0f - i / 500.0f});
+    m.coloured.push_back(i % 2);
   }
   m.string_metadata = {{"projected_crs_wkt", "PROJCS[\"x\"]"}};
   m.double_metadata = {{"enu_origin_lat_deg", 30.5}};
@@ -146,6 +148,8 @@ TEST(VdbWriter, DensityAndPointGridsWithMetadata) {
     openvdb::points::AttributeHandle<openvdb::Vec3f> pos(leaf->constAttributeArray("P"));
     openvdb::points::AttributeHandle<float> inten(leaf->constAttributeArray("intensity"));
     openvdb::points::AttributeHandle<double> t(leaf->constAttributeArray("gps_time"));
+    openvdb::points::AttributeHandle<openvdb::Vec3f> cd(leaf->constAttributeArray("Cd"));
+    openvdb::points::AttributeHandle<std::int32_t> coloured(leaf->constAttributeArray("coloured"));
     for (auto it = leaf->beginIndexOn(); it; ++it) {
       const openvdb::Vec3d w = points->transform().indexToWorld(pos.get(*it) + it.getCoord().asVec3d());
       const int i = static_cast<int>(inten.get(*it));
@@ -153,6 +157,8 @@ TEST(VdbWriter, DensityAndPointGridsWithMetadata) {
       ASSERT_LT(i, 500);
       for (int a = 0; a < 3; ++a) worst = std::max(worst, std::abs(w[a] - m.points[i][a]));
       EXPECT_DOUBLE_EQ(t.get(*it), m.gps_time[i]);
+      EXPECT_EQ(cd.get(*it), openvdb::Vec3f(m.colour[i][0], m.colour[i][1], m.colour[i][2]));
+      EXPECT_EQ(coloured.get(*it), m.coloured[i]);
       ++seen;
     }
   }
@@ -160,5 +166,21 @@ TEST(VdbWriter, DensityAndPointGridsWithMetadata) {
   EXPECT_LT(worst, 1e-5);
   EXPECT_THROW(writeVdbMap(dir / "no" / "tile.vdb", m), std::runtime_error);
   EXPECT_FALSE(fs::exists(dir / "no" / "tile.vdb.partial"));
+  // Bad maps: one line naming the file and what is wrong, nothing written.
+  auto error = [&](VdbMap bad) {
+    try {
+      writeVdbMap(dir / "bad.vdb", bad);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  VdbMap bad = m;
+  bad.point_voxel_size_m = 0.0;
+  EXPECT_EQ(error(bad), (dir / "bad.vdb").string() + ": vdb: voxel_size_m 0.020000 and point_voxel_size_m 0.000000: both must be > 0");
+  bad = m;
+  bad.count.pop_back();
+  EXPECT_EQ(error(bad), (dir / "bad.vdb").string() + ": vdb: attribute count: 499 values for 500 points");
+  EXPECT_FALSE(fs::exists(dir / "bad.vdb"));
   fs::remove_all(dir);
 }

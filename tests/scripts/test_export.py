@@ -26,8 +26,8 @@ EVALUATE = BIN / "metroloc-evaluate"
 MAKE_REFINE = SOURCE / "tests" / "export" / "make_refine.py"
 JS = SOURCE / "tests" / "export" / "js"
 VDB_DUMP = BUILD / "tests" / "bin" / "vdb_points_dump"
-SHORT = ["--set", "duration_scale=0.3", "--set", "lidar.points_per_frame=10000", "--set", "camera.enabled=false",
-         "--quiet", "--threads", "2"]
+SHORT_WITH_CAMERA = ["--set", "duration_scale=0.3", "--set", "lidar.points_per_frame=10000", "--quiet", "--threads", "2"]
+SHORT = SHORT_WITH_CAMERA + ["--set", "camera.enabled=false"]
 TILE = ["--set", "export.tile_length_m=40"]
 
 
@@ -50,13 +50,17 @@ def las_points(path):
     return h, p, xyz
 
 
-class Export(TmpCase):
+class ExportedRun(TmpCase):
+    """A short simulated demo run (SEED, SIM_ARGS), ingested, refine/ from the truth, exported in
+    40 m tiles, once for the class: root, run_dir, map (map.json)."""
+    SEED, SIM_ARGS = "5", SHORT
+
     @classmethod
     def setUpClass(cls):
         import tempfile
-        cls.root = Path(tempfile.mkdtemp(prefix="metroloc-export-test-"))
+        cls.root = Path(tempfile.mkdtemp(prefix=f"metroloc-export-test-{cls.__name__}-"))
         cls.run_dir = cls.root / "run"
-        for cmd in ([SIM, "--scenario", "demo", "--seed", "5", "--run", cls.run_dir, *SHORT],
+        for cmd in ([SIM, "--scenario", "demo", "--seed", cls.SEED, "--run", cls.run_dir, *cls.SIM_ARGS],
                     [INGEST, "--run", cls.run_dir, "--quiet", "--threads", "2"],
                     ["/usr/bin/python3", MAKE_REFINE, cls.run_dir, "--from", "truth"],
                     [EXPORT, "--run", cls.run_dir, "--quiet", "--threads", "2", *TILE]):
@@ -68,6 +72,9 @@ class Export(TmpCase):
     @classmethod
     def tearDownClass(cls):
         shutil.rmtree(cls.root, True)
+
+
+class Export(ExportedRun):
 
     def tile_file(self, tile, kind):
         return self.run_dir / "export" / tile["files"][kind]["path"]
@@ -265,31 +272,13 @@ if __name__ == "__main__":
     unittest.main()
 
 
-class ExportColour(TmpCase):
+class ExportColour(ExportedRun):
     """Camera colour on a short simulated run with the camera on (refine/ from the truth): point
     format 7 read by copc, the colour the specification parser reads, the share of map points a
     camera saw as map.json says, Draco's COLOR attribute, and colour tied to the surface: the
     grey of the map follows the LiDAR's reflectance (both see the materials' albedo), which a
     colour taken from the wrong pixels would not."""
-
-    @classmethod
-    def setUpClass(cls):
-        import tempfile
-        cls.root = Path(tempfile.mkdtemp(prefix="metroloc-export-colour-test-"))
-        cls.run_dir = cls.root / "run"
-        for cmd in ([SIM, "--scenario", "demo", "--seed", "21", "--run", cls.run_dir, "--set", "duration_scale=0.3",
-                     "--set", "lidar.points_per_frame=10000", "--quiet", "--threads", "2"],
-                    [INGEST, "--run", cls.run_dir, "--quiet", "--threads", "2"],
-                    ["/usr/bin/python3", MAKE_REFINE, cls.run_dir, "--from", "truth"],
-                    [EXPORT, "--run", cls.run_dir, "--quiet", "--threads", "2", *TILE]):
-            r = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600)
-            if r.returncode != 0:
-                raise RuntimeError(f"{cmd[0]}: exit {r.returncode}: {r.stderr}")
-        cls.map = json.loads((cls.run_dir / "export" / "map.json").read_text())
-
-    @classmethod
-    def tearDownClass(cls):
-        shutil.rmtree(cls.root, True)
+    SEED, SIM_ARGS = "21", SHORT_WITH_CAMERA
 
     def test_colour_in_the_three_formats(self):
         schema = json.loads((SOURCE / "output_schema" / "export_map.schema.json").read_text())
