@@ -184,31 +184,24 @@ class GnssPositionFactor {
         new GnssPositionFactor(z_world, covariance_m2, lever_arm_imu_m, dt_s));
   }
 
- private:
+ protected:
   Eigen::Vector3d z_, l_;
   double dt_;
-  Eigen::Matrix3d S_;
+  Eigen::Matrix3d S_;  // whitening: S^T S = covariance^-1
 };
 
 // The same fix with a time-correlated error e (an error state of its own, ENU): p + v dt + R l + e = z,
 // whitened by the fix's white part of the covariance. RTK errors (multipath, the atmosphere left
 // after differencing) are correlated over tens of seconds: counted as independent, the ~100 fixes of
 // a 50 m outdoor approach would claim its slope 3x better than it is (docs/REFINE.md).
-class GnssPositionWithErrorFactor {
+class GnssPositionWithErrorFactor : public GnssPositionFactor {
  public:
-  GnssPositionWithErrorFactor(const Eigen::Vector3d& z_world, const Eigen::Matrix3d& white_covariance_m2,
-                              const Eigen::Vector3d& lever_arm_imu_m, double dt_s)
-      : z_(z_world), l_(lever_arm_imu_m), dt_(dt_s) {
-    S_ = Eigen::LLT<Eigen::Matrix3d>(white_covariance_m2.inverse()).matrixL().transpose();
-  }
+  using GnssPositionFactor::GnssPositionFactor;  // covariance: the fix's white part
   template <typename T>
   bool operator()(const T* pose, const T* speed_bias, const T* error, T* r) const {
-    using V3 = Eigen::Matrix<T, 3, 1>;
-    const Eigen::Map<const V3> p(pose), v(speed_bias), b(error);
-    const Eigen::Map<const Eigen::Quaternion<T>> q(pose + 3);
-    const V3 e = p + v * T(dt_) + q * l_.cast<T>() + b - z_.cast<T>();
-    Eigen::Map<V3> out(r);
-    out = S_.cast<T>() * e;
+    GnssPositionFactor::operator()(pose, speed_bias, r);
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> out(r);
+    out += S_.cast<T>() * Eigen::Map<const Eigen::Matrix<T, 3, 1>>(error);  // S (p + v dt + R l - z + e)
     return true;
   }
   static ceres::CostFunction* Create(const Eigen::Vector3d& z_world, const Eigen::Matrix3d& white_covariance_m2,
@@ -216,11 +209,6 @@ class GnssPositionWithErrorFactor {
     return new ceres::AutoDiffCostFunction<GnssPositionWithErrorFactor, 3, 7, 9, 3>(
         new GnssPositionWithErrorFactor(z_world, white_covariance_m2, lever_arm_imu_m, dt_s));
   }
-
- private:
-  Eigen::Vector3d z_, l_;
-  double dt_;
-  Eigen::Matrix3d S_;
 };
 
 // The RTK error as a first-order Gauss-Markov process of time constant tau and stationary
