@@ -160,6 +160,10 @@ class Refine(TmpCase):
         r = self.run_cmd([REFINE, "--run", run, "--quiet", "--set", "refine.linear_solver=dense"])
         self.assertEqual(r.returncode, 2, r.stderr)
         self.assertIn("refine.linear_solver", r.stderr)
+        for bad in ("refine.max_plane_range_m=-1", "refine.gnss_correlated_fraction=0.99"):
+            r = self.run_cmd([REFINE, "--run", run, "--quiet", "--set", bad])
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertIn(bad.split("=")[0], r.stderr)
         self.assertFalse((run / "refine").exists())
 
 
