@@ -16,6 +16,7 @@
 #include "odometry/odometry_costs.h"
 #include "refine/landmark_association.h"
 #include "refine/landmark_factors.h"
+#include "refine/marginal_covariance.h"
 #include "refine/refine_costs.h"
 
 namespace metroloc::refine {
@@ -390,30 +391,33 @@ class Refinement {
     add("prior", ids_.prior, 0.0);
   }
 
-  // Marginal covariance of the keyframe positions (tangent space of the pose block: position first).
+  // Marginal covariance of the keyframe positions (tangent space of the pose block: position first),
+  // the landmarks eliminated and the keyframes' band inverted selectively (refine/marginal_covariance.h).
   void positionCovariance(RefineResult& r) {
     const std::size_t K = blocks_.size();
     const std::size_t every = static_cast<std::size_t>(cfg_.uncertainty_every);
     std::vector<std::size_t> at;
     for (std::size_t k = 0; k < K; k += every) at.push_back(k);
     if (at.back() != K - 1) at.push_back(K - 1);
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::SPARSE_QR;
-    co.num_threads = cfg_.threads > 0 ? cfg_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    co.apply_loss_function = true;
-    ceres::Covariance cov(co);
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (auto k : at) pairs.emplace_back(blocks_[k].pose, blocks_[k].pose);
-    if (!cov.Compute(pairs, problem_.get())) return;  // rank deficient: no uncertainty
-    std::vector<Eigen::Matrix3d> atCov;
-    for (auto k : at) {
-      double c[36];
-      cov.GetCovarianceBlockInTangentSpace(blocks_[k].pose, blocks_[k].pose, c);
-      Eigen::Matrix3d m;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) m(i, j) = c[6 * i + j];
-      atCov.push_back(m);
+    std::vector<double*> states, globals, wanted;
+    std::size_t g = 0;
+    for (std::size_t k = 0; k < K; ++k) {
+      states.push_back(blocks_[k].pose);
+      states.push_back(blocks_[k].speed_bias);
+      for (; g < gnss_.size() && gnss_[g].keyframe == k; ++g)
+        if (problem_->HasParameterBlock(gnssError_[g].data())) states.push_back(gnssError_[g].data());
     }
+    if (cfg_.use_wheel_odometer) globals.push_back(&wheelScale_);
+    for (auto k : at) wanted.push_back(blocks_[k].pose);
+    std::string why;
+    const auto cov = marginalCovariances(*problem_, states, globals, wanted, &why);
+    if (!cov) {
+      r.uncertainty_note = why;
+      return;
+    }
+    r.uncertainty_bandwidth = cov->bandwidth;
+    std::vector<Eigen::Matrix3d> atCov;
+    for (const auto& c : cov->covariance) atCov.push_back(c.topLeftCorner<3, 3>());
     r.position_covariance.resize(K);
     for (std::size_t a = 0; a + 1 < at.size() || a == 0; ++a) {
       const std::size_t k0 = at[a], k1 = at.size() > 1 ? at[a + 1] : at[a];

@@ -157,6 +157,8 @@ struct RefineResult {
   double wheel_scale = 1.0;
   std::size_t gnss_fixes_used = 0;
   double solve_time_s = 0.0, uncertainty_time_s = 0.0;
+  std::string uncertainty_note;   // why position_covariance is empty, when it is
+  int uncertainty_bandwidth = 0;  // of the keyframes' information once the landmarks are eliminated
 };
 
 }  // namespace metroloc::refine

@@ -300,8 +300,11 @@ void runRefinement(StageContext& ctx) {
     u = {{"keyframes", r.position_covariance.size()},
          {"frame", "track: along = horizontal direction of travel, cross = horizontal to the left, vertical = up"},
          {"available", !r.position_covariance.empty()},
+         {"method", "landmarks eliminated (Schur complement), banded Cholesky of the keyframes' information, Takahashi selected inversion"},
+         {"bandwidth", r.uncertainty_bandwidth},
          {"columns", {{"t_s", ts}, {"sigma_along_m", along}, {"sigma_cross_m", cross}, {"sigma_vertical_m", vert}}}};
   }
+  if (!r.uncertainty_note.empty()) u["note"] = r.uncertainty_note;
   writeJson(ctx.out() / "uncertainty.json", u);
 
   nlohmann::json rounds = nlohmann::json::array();
@@ -357,7 +360,7 @@ void runRefinement(StageContext& ctx) {
   ctx.count("cost_before", r.cost_before);
   ctx.count("cost_after", r.cost_after);
   if (config.uncertainty_every > 0 && r.position_covariance.empty())
-    ctx.warn("the marginal covariance could not be computed (rank-deficient problem): uncertainty.json is empty");
+    ctx.warn("the marginal covariance could not be computed (" + r.uncertainty_note + "): uncertainty.json is empty");
 }
 
 }  // namespace metroloc

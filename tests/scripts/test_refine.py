@@ -91,7 +91,7 @@ class Refine(TmpCase):
         return math.dist(p, t[1:4])
 
     def test_refinement_beats_the_odometry_and_keeps_the_anchor(self):
-        results = []
+        results, sigmas = [], []
         for seed in SEEDS:
             run = self.make_run(seed)
             with self.subTest(seed=seed):
@@ -116,9 +116,17 @@ class Refine(TmpCase):
                 self.assertGreater(len(rate), 5 * len(kf))
                 self.assertAlmostEqual(rate[0][0], kf[0][0], places=6)
                 self.assertAlmostEqual(rate[-1][0], kf[-1][0], places=6)
+                # The marginal covariance: every keyframe, small where the RTK fixes are, growing into the tunnel.
                 u = json.loads((run / "refine" / "uncertainty.json").read_text())
-                if u["available"]:
-                    self.assertEqual(len(u["columns"]["t_s"]), len(kf))
+                self.assertTrue(u["available"], u.get("note"))
+                cols = u["columns"]
+                self.assertEqual(len(cols["t_s"]), len(kf))
+                horiz = [math.hypot(a, c) for a, c in zip(cols["sigma_along_m"], cols["sigma_cross_m"])]
+                self.assertTrue(all(0 < h < 1.0 for h in horiz), f"seed {seed}: horizontal sigma out of (0, 1) m")
+                self.assertLess(horiz[0], 0.03, f"seed {seed}: at the RTK start, horizontal sigma {horiz[0]:.3f} m")
+                self.assertGreater(horiz[-1], 1.5 * horiz[0], f"seed {seed}: the uncertainty does not grow in the tunnel")
+                sigmas.append((seed, horiz[0], horiz[-1]))
+        print("\nhorizontal sigma start -> end: " + ", ".join(f"{s}: {a * 100:.1f} -> {b * 100:.1f} cm" for s, a, b in sigmas))
         print("\nunaligned ATE odometry -> refined, start error: " +
               ", ".join(f"{s}: {o:.3f} -> {r:.3f} m, {e * 100:.1f} cm" for s, o, r, e in results))
         # Over the seeds the refinement lowers the true error (not yet on every seed: docs/REFINE.md).
