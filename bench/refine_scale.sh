@@ -48,7 +48,7 @@ r = json.load(open(d + '/refine/report.json'))
 t = open(d + '/time.txt').read().split()
 print(f"  keyframes {r['keyframes']}, planes {r['landmarks']['planes']}, plane observations {r['landmarks']['plane_observations']}, "
       f"iterations {[x['iterations'] for x in r['rounds']]}; wall {t[0]} s, solve {r['time_s']['solve']:.0f} s, "
-      f"uncertainty {r['time_s']['uncertainty']:.1f} s, peak {int(t[4]) / 1048576:.2f} GB")
+      f"uncertainty {r['time_s']['uncertainty']:.1f} s, peak {int(t[3]) / 1048576:.2f} GB")
 PY
   rm -rf "$d"
 done
