@@ -279,9 +279,9 @@ class Refinement {
           makeGnssPositionWithErrorCost(g.p_world_antenna, (1.0 - fc) * C, in_.lever_arm_imu_m, l.dt_s), nullptr,
           blocks_[l.keyframe].pose, blocks_[l.keyframe].speed_bias, gnssError_[i].data()));
       if (i == 0)
-        ids_.gnss.push_back(P.AddResidualBlock(makeGnssErrorStationaryCost(fc * C), nullptr, gnssError_[i].data()));
+        ids_.gnssError.push_back(P.AddResidualBlock(makeGnssErrorStationaryCost(fc * C), nullptr, gnssError_[i].data()));
       else
-        ids_.gnss.push_back(P.AddResidualBlock(
+        ids_.gnssError.push_back(P.AddResidualBlock(
             makeGnssErrorProcessCost(fc * C, std::max(1e-3, g.t_s - in_.gnss[gnss_[i - 1].fix].t_s),
                                      cfg_.gnss_correlation_s),
             nullptr, gnssError_[i - 1].data(), gnssError_[i].data()));
@@ -387,6 +387,7 @@ class Refinement {
     add("rail", ids_.rail, lineRms(assoc_.rails, railParams_));
     add("edge", ids_.edge, lineRms(assoc_.edges, edgeParams_));
     add("gnss", ids_.gnss, rms(ssGnss, gnss_.size()));
+    add("gnss_error_process", ids_.gnssError, 0.0);  // the fixes' correlated errors as a Gauss-Markov process
     add("wheel", ids_.wheel, 0.0);
     add("prior", ids_.prior, 0.0);
   }
@@ -445,7 +446,7 @@ class Refinement {
   std::vector<std::array<double, 6>> railParams_, edgeParams_;
   std::unique_ptr<ceres::Problem> problem_;
   struct {
-    std::vector<ceres::ResidualBlockId> imu, plane, rail, edge, gnss, wheel, prior;
+    std::vector<ceres::ResidualBlockId> imu, plane, rail, edge, gnss, gnssError, wheel, prior;
   } ids_;
 };
 
