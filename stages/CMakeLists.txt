@@ -2,6 +2,7 @@
 add_library(metroloc_stagekit STATIC
   stagekit/config.cpp
   stagekit/digest.cpp
+  stagekit/json_io.cpp
   stagekit/manifest.cpp
   stagekit/progress.cpp
   stagekit/stage.cpp

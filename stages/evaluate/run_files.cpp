@@ -14,23 +14,6 @@ namespace fs = std::filesystem;
 
 namespace metroloc {
 
-nlohmann::json readJsonFile(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": cannot open");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(file.string() + ": not JSON: " + e.what());
-  }
-}
-
-double jsonNumber(const nlohmann::json& doc, const std::string& field, const fs::path& file) {
-  if (!doc.is_object() || !doc.contains(field)) throw InputError(file.string() + ": " + field + ": missing");
-  const auto& v = doc[field];
-  if (!v.is_number() || !std::isfinite(v.get<double>())) throw InputError(file.string() + ": " + field + ": not a finite number");
-  return v.get<double>();
-}
-
 GeorefFile readGeorefFile(const fs::path& file) {
   const nlohmann::json doc = readJsonFile(file);
   GeorefFile g;

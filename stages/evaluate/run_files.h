@@ -12,13 +12,10 @@
 
 #include "evaluation/enu_conversion.h"
 #include "evaluation/track_chainage.h"
+#include "stagekit/json_io.h"  // readJsonFile, jsonNumber
 
 namespace metroloc {
 
-// A JSON file's contents; InputError if it cannot be read or parsed.
-nlohmann::json readJsonFile(const std::filesystem::path& file);
-// A required number field of a JSON object; InputError "<file>: <field>: ..." if absent or not a number.
-double jsonNumber(const nlohmann::json& doc, const std::string& field, const std::filesystem::path& file);
 
 // lat_deg, lon_deg, h_m of a georef.json or truth/origin.json. `georeferenced`: the file's
 // "georeferenced" flag (true when the file has none, as truth/origin.json).

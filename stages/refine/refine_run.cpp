@@ -16,6 +16,7 @@
 #include "refine/batch_refiner.h"
 #include "refine/landmark_association.h"
 #include "stagekit/errors.h"
+#include "stagekit/json_io.h"
 
 namespace fs = std::filesystem;
 
@@ -92,22 +93,6 @@ refine::RefineConfig refineConfig(const Config& c) {
 }
 
 
-nlohmann::json readJson(const fs::path& p) {
-  std::ifstream f(p);
-  if (!f) throw InputError(p.string() + ": cannot open");
-  try {
-    return nlohmann::json::parse(f);
-  } catch (const std::exception& e) {
-    throw InputError(p.string() + ": not JSON (" + e.what() + ")");
-  }
-}
-
-void writeJson(const fs::path& p, const nlohmann::json& j) {
-  std::ofstream f(p);
-  f << j.dump(1) << "\n";
-  if (!f) throw std::runtime_error(p.string() + ": write failed");
-}
-
 lidar::PointCluster clusterOf(const FeatureRecord& r) {
   lidar::PointCluster c;
   c.n = r.n;
@@ -124,7 +109,7 @@ lidar::PointCluster clusterOf(const FeatureRecord& r) {
 std::vector<ImuState> odometryStates(const fs::path& dir) {
   const fs::path framesFile = dir / "frames.tum", diagFile = dir / "diagnostics.json";
   const PoseTrajectory frames = readTumTrajectory(framesFile);
-  const auto diag = readJson(diagFile);
+  const auto diag = readJsonFile(diagFile);
   const auto& cols = diag.at("columns");
   for (const char* key : {"t_s", "accel_bias_m_s2", "gyro_bias_rad_s"})
     if (!cols.contains(key)) throw InputError(diagFile.string() + ": columns." + key + ": missing");
@@ -177,7 +162,7 @@ void runRefinement(StageContext& ctx) {
   // The odometry's states, its georeference and features.
   const std::vector<ImuState> states = odometryStates(odoDir);
   const fs::path georefFile = odoDir / "georef.json";
-  const auto georef = readJson(georefFile);
+  const auto georef = readJsonFile(georefFile);
   for (const char* key : {"lat_deg", "lon_deg", "h_m"})
     if (!georef.contains(key) || !georef[key].is_number()) throw InputError(georefFile.string() + ": " + key + ": missing");
   const georef::GeodeticPoint origin{georef["lat_deg"].get<double>(), georef["lon_deg"].get<double>(),
@@ -283,7 +268,7 @@ void runRefinement(StageContext& ctx) {
   g["anchored"] = config.anchored;
   g["anchor"] = config.anchored ? "rtk_fixes" : "odometry_first_pose";
   g["gnss_fixes_used"] = r.gnss_fixes_used;
-  writeJson(ctx.out() / "georef.json", g);
+  writeJsonFile(ctx.out() / "georef.json", g);
 
   nlohmann::json u = nlohmann::json::object();
   {
@@ -305,7 +290,7 @@ void runRefinement(StageContext& ctx) {
          {"columns", {{"t_s", ts}, {"sigma_along_m", along}, {"sigma_cross_m", cross}, {"sigma_vertical_m", vert}}}};
   }
   if (!r.uncertainty_note.empty()) u["note"] = r.uncertainty_note;
-  writeJson(ctx.out() / "uncertainty.json", u);
+  writeJsonFile(ctx.out() / "uncertainty.json", u);
 
   nlohmann::json rounds = nlohmann::json::array();
   for (const auto& s : r.rounds)
@@ -351,7 +336,7 @@ void runRefinement(StageContext& ctx) {
                            {"median_plane_thickness_after_m", r.plane_spread_after_m}}},
       {"wheel_scale", config.use_wheel_odometer ? nlohmann::json(r.wheel_scale) : nlohmann::json(nullptr)},
       {"time_s", {{"solve", r.solve_time_s}, {"uncertainty", r.uncertainty_time_s}}}};
-  writeJson(ctx.out() / "report.json", report);
+  writeJsonFile(ctx.out() / "report.json", report);
 
   ctx.count("keyframes", static_cast<double>(r.keyframes.size()));
   ctx.count("plane_landmarks", static_cast<double>(last.plane_landmarks));
