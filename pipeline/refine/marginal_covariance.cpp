@@ -20,61 +20,68 @@ struct Slot {
   int size;
 };
 
-// The lower band of a symmetric n x n matrix, row by row: row i holds columns i - b .. i.
-class LowerBand {
+// The lower envelope of a symmetric n x n matrix: row i holds columns first(i) .. i, with first()
+// non-decreasing (a monotone profile, which a Cholesky factor keeps: no fill outside it). A run's
+// information is wide only where a few keyframes carry many states (the RTK fixes at rest) and
+// narrow elsewhere, so the envelope costs sum_i (i - first(i))^2, not n b^2.
+class LowerEnvelope {
  public:
-  LowerBand(std::size_t n, int b) : n_(n), b_(b), w_(static_cast<std::size_t>(b) + 1), a_(n * w_, 0.0) {}
-  double& at(std::size_t i, std::size_t j) { return a_[i * w_ + (j + b_ - i)]; }  // j in [i - b, i]
-  double* row(std::size_t i) { return a_.data() + i * w_; }                     // row(i)[b] is (i, i)
-  std::size_t n() const { return n_; }
-  int b() const { return b_; }
+  // `first[i]` <= i, non-decreasing.
+  explicit LowerEnvelope(std::vector<std::size_t> first) : first_(std::move(first)), off_(first_.size() + 1, 0) {
+    for (std::size_t i = 0; i < first_.size(); ++i) off_[i + 1] = off_[i] + (i - first_[i] + 1);
+    a_.assign(off_.back(), 0.0);
+  }
+  std::size_t n() const { return first_.size(); }
+  std::size_t first(std::size_t i) const { return first_[i]; }
+  double& at(std::size_t i, std::size_t j) { return a_[off_[i] + (j - first_[i])]; }  // first(i) <= j <= i
+  double at(std::size_t i, std::size_t j) const { return a_[off_[i] + (j - first_[i])]; }
+  bool inside(std::size_t i, std::size_t j) const { return j <= i && j >= first_[i]; }
+  // The last row whose envelope reaches column j.
+  std::size_t lastRowOf(std::size_t j) const {
+    auto it = std::upper_bound(first_.begin(), first_.end(), j);  // first row with first() > j
+    return static_cast<std::size_t>(it - first_.begin()) - 1;
+  }
 
   // In place: H = L L^T. False when a pivot is not positive (not positive definite).
   bool factor() {
-    const std::size_t b = static_cast<std::size_t>(b_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      const std::size_t j0 = i >= b ? i - b : 0;
-      double* ri = row(i);
-      for (std::size_t j = j0; j <= i; ++j) {
-        const std::size_t k0 = std::max(j0, j >= b ? j - b : 0);
-        const double* rj = row(j);
-        double s = ri[j + b - i];
-        const double* x = ri + (k0 + b - i);
-        const double* y = rj + (k0 + b - j);
+    const std::size_t n = first_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t fi = first_[i];
+      double* ri = &a_[off_[i]];
+      for (std::size_t j = fi; j <= i; ++j) {
+        const std::size_t k0 = std::max(fi, first_[j]);
+        const double* rj = &a_[off_[j]];
+        double s = ri[j - fi];
+        const double* x = ri + (k0 - fi);
+        const double* y = rj + (k0 - first_[j]);
         for (std::size_t k = 0; k < j - k0; ++k) s -= x[k] * y[k];
         if (j == i) {
           if (!(s > 0.0)) return false;
-          ri[b] = std::sqrt(s);
+          ri[i - fi] = std::sqrt(s);
         } else {
-          ri[j + b - i] = s / rj[b];
+          ri[j - fi] = s / rj[j - first_[j]];
         }
       }
     }
     return true;
   }
   // x := (L L^T)^-1 x.
-  void solve(Eigen::Ref<Eigen::VectorXd> x) {
-    const std::size_t b = static_cast<std::size_t>(b_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      const std::size_t j0 = i >= b ? i - b : 0;
-      const double* ri = row(i);
-      double s = x[i];
-      for (std::size_t j = j0; j < i; ++j) s -= ri[j + b - i] * x[j];
-      x[i] = s / ri[b];
+  void solve(Eigen::Ref<Eigen::VectorXd> x) const {
+    const std::size_t n = first_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      double s = x[static_cast<Eigen::Index>(i)];
+      for (std::size_t j = first_[i]; j < i; ++j) s -= at(i, j) * x[static_cast<Eigen::Index>(j)];
+      x[static_cast<Eigen::Index>(i)] = s / at(i, i);
     }
-    for (std::size_t i = n_; i-- > 0;) {
-      x[i] /= row(i)[b];
-      const std::size_t j0 = i >= b ? i - b : 0;
-      const double* ri = row(i);
-      for (std::size_t j = j0; j < i; ++j) x[j] -= ri[j + b - i] * x[i];
+    for (std::size_t i = n; i-- > 0;) {
+      x[static_cast<Eigen::Index>(i)] /= at(i, i);
+      for (std::size_t j = first_[i]; j < i; ++j) x[static_cast<Eigen::Index>(j)] -= at(i, j) * x[static_cast<Eigen::Index>(i)];
     }
   }
-  double L(std::size_t i, std::size_t j) { return at(i, j); }
 
  private:
-  std::size_t n_;
-  int b_;
-  std::size_t w_;
+  std::vector<std::size_t> first_;
+  std::vector<std::size_t> off_;
   std::vector<double> a_;
 };
 
@@ -127,8 +134,11 @@ std::optional<MarginalCovarianceResult> marginalCovariances(ceres::Problem& prob
     elimResiduals[it->second].push_back(id);
   }
 
-  // Bandwidth: the widest spread of states that one residual block or one landmark ties.
-  auto spread = [&](const std::vector<double*>& ps, std::size_t& lo, std::size_t& hi) {
+  // The envelope: for every residual block and every landmark, the states it ties reach back to
+  // the first of them; then made non-decreasing from the end.
+  std::vector<std::size_t> first(n);
+  for (std::size_t i = 0; i < n; ++i) first[i] = i;
+  auto reach = [&](const std::vector<double*>& ps, std::size_t& lo, std::size_t& hi) {
     for (double* p : ps) {
       auto it = slot.find(p);
       if (it == slot.end() || it->second.offset >= n) continue;
@@ -136,23 +146,29 @@ std::optional<MarginalCovarianceResult> marginalCovariances(ceres::Problem& prob
       hi = std::max(hi, it->second.offset + static_cast<std::size_t>(it->second.size) - 1);
     }
   };
-  std::size_t b = 0;
+  auto cover = [&](std::size_t lo, std::size_t hi) {
+    if (lo == SIZE_MAX) return;
+    for (std::size_t r = lo; r <= hi; ++r) first[r] = std::min(first[r], lo);
+  };
   for (auto id : direct) {
     std::size_t lo = SIZE_MAX, hi = 0;
     problem.GetParameterBlocksForResidualBlock(id, &params);
-    spread(params, lo, hi);
-    if (lo != SIZE_MAX) b = std::max(b, hi - lo);
+    reach(params, lo, hi);
+    cover(lo, hi);
   }
   for (const auto& ids : elimResiduals) {
     std::size_t lo = SIZE_MAX, hi = 0;
     for (auto id : ids) {
       problem.GetParameterBlocksForResidualBlock(id, &params);
-      spread(params, lo, hi);
+      reach(params, lo, hi);
     }
-    if (lo != SIZE_MAX) b = std::max(b, hi - lo);
+    cover(lo, hi);
   }
+  for (std::size_t i = n - 1; i-- > 0;) first[i] = std::min(first[i], first[i + 1]);
+  std::size_t b = 0;
+  for (std::size_t i = 0; i < n; ++i) b = std::max(b, i - first[i]);
 
-  LowerBand A(n, static_cast<int>(b));
+  LowerEnvelope A(first);
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(g));
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(g), static_cast<Eigen::Index>(g));
   // H(rows of block p, cols of block q) += M (the lower triangle of H only; called for every ordered pair).
@@ -161,7 +177,10 @@ std::optional<MarginalCovarianceResult> marginalCovariances(ceres::Problem& prob
       for (int c = 0; c < q.size; ++c) {
         const std::size_t i = p.offset + r, j = q.offset + c;
         if (i < j) continue;
-        if (i < n) A.at(i, j) += M(r, c);
+        if (i < n) {
+          if (!A.inside(i, j)) throw std::logic_error("marginalCovariances: an entry outside the envelope");
+          A.at(i, j) += M(r, c);
+        }
         else if (j < n) B(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i - n)) += M(r, c);
         else C(static_cast<Eigen::Index>(i - n), static_cast<Eigen::Index>(j - n)) += M(r, c),
              C(static_cast<Eigen::Index>(j - n), static_cast<Eigen::Index>(i - n)) = C(static_cast<Eigen::Index>(i - n), static_cast<Eigen::Index>(j - n));
@@ -280,9 +299,9 @@ std::optional<MarginalCovarianceResult> marginalCovariances(ceres::Problem& prob
   std::vector<double> win(W * W, 0.0), l(W), x(W);
   auto S = [&](std::size_t i, std::size_t j) -> double& { return win[(i % W) * W + (j % W)]; };
   for (std::size_t i = n; i-- > 0;) {
-    const std::size_t kEnd = std::min(n - 1, i + b), m = kEnd - i;  // rows below i in the band
-    const double lii = A.L(i, i);
-    for (std::size_t t = 0; t < m; ++t) l[t] = A.L(i + 1 + t, i);
+    const std::size_t kEnd = A.lastRowOf(i), m = kEnd - i;  // rows below i whose envelope holds column i
+    const double lii = A.at(i, i);
+    for (std::size_t t = 0; t < m; ++t) l[t] = A.at(i + 1 + t, i);
     // x_j = sum_k L_ki Sigma_kj over k, j in (i, kEnd].
     std::fill(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(m), 0.0);
     for (std::size_t t = 0; t < m; ++t) {

@@ -1,6 +1,6 @@
 // marginalCovariances against Ceres' own dense covariance (DENSE_SVD) on small problems shaped like
 // a run: a chain of states (one on a quaternion manifold), landmarks each tied to a few states,
-// a global scale, a robust loss.
+// one of them seen much longer (a non-uniform envelope), a global scale, a robust loss.
 #include "refine/marginal_covariance.h"
 
 #include <random>
@@ -83,7 +83,8 @@ void compare(bool withGlobal, bool robust, unsigned seed) {
   for (int j = 0; j < Lm; ++j) {
     const int k0 = j * (K - 3) / Lm;
     l[j] = {double(k0) + 1.0 + N(rng), 2.0 + N(rng), N(rng)};
-    for (int k = k0; k < k0 + 3; ++k)
+    const int span = j == 0 ? 7 : 3;  // one wide landmark: the envelope is not a plain band
+    for (int k = k0; k < k0 + span; ++k)
       P.AddResidualBlock(new ceres::AutoDiffCostFunction<Sight, 3, 3, 4, 3>(
                              new Sight{{l[j][0] - double(k) + 0.1 * N(rng), l[j][1] + 0.1 * N(rng), l[j][2] + 0.1 * N(rng)}, U(rng)}),
                          robust ? new ceres::HuberLoss(0.5) : nullptr, x[k].data(), q[k].data(), l[j].data());
