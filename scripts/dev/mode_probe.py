@@ -33,6 +33,7 @@ def main():
     ap.add_argument('run')
     ap.add_argument('--voxel', type=float, default=0.5)
     ap.add_argument('--max-range', type=float, default=8.0)
+    ap.add_argument('--min-range', type=float, default=0.0)
     ap.add_argument('--lidar-origin', default='0.6,0,0.4')
     ap.add_argument('--sigma', type=float, default=0.03)
     ap.add_argument('--max-incidence', type=float, default=90.0, help='deg: observations seen more obliquely are dropped')
@@ -72,6 +73,7 @@ def main():
     origin = p_kf[K] + np.einsum('nij,j->ni', R_kf[K], lidar)
     rng = np.linalg.norm(mu0 - origin, axis=1)
     near = rng <= a.max_range if a.max_range > 0 else np.ones(len(K), bool)
+    near &= rng >= a.min_range
     # Incidence: the ray from the LiDAR to the cluster's centroid against the cluster's own normal (IMU frame).
     ray = MU - lidar; ray /= np.linalg.norm(ray, axis=1)[:, None]
     own_n = np.linalg.eigh(C)[1][:, :, 0]
