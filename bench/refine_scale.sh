@@ -49,6 +49,11 @@ t = open(d + '/time.txt').read().split()
 print(f"  keyframes {r['keyframes']}, planes {r['landmarks']['planes']}, plane observations {r['landmarks']['plane_observations']}, "
       f"iterations {[x['iterations'] for x in r['rounds']]}; wall {t[0]} s, solve {r['time_s']['solve']:.0f} s, "
       f"uncertainty {r['time_s']['uncertainty']:.1f} s, peak {int(t[3]) / 1048576:.2f} GB")
+u = json.load(open(d + '/refine/uncertainty.json'))
+if u['available']:
+    c = u['columns']
+    print(f"  sigma at the last keyframe: along {c['sigma_along_m'][-1]:.3f} m, cross {c['sigma_cross_m'][-1]:.3f} m, "
+          f"vertical {c['sigma_vertical_m'][-1]:.3f} m; largest along {max(c['sigma_along_m']):.3f} m")
 PY
   rm -rf "$d"
 done

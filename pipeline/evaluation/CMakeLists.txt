@@ -9,7 +9,8 @@ add_library(metroloc_evaluation STATIC
   absolute_pose_error.cpp
   relative_pose_error.cpp
   kitti_drift.cpp
-  track_frame_errors.cpp)
+  track_frame_errors.cpp
+  uncertainty_consistency.cpp)
 target_include_directories(metroloc_evaluation PUBLIC ${PROJECT_SOURCE_DIR}/pipeline)
 target_link_libraries(metroloc_evaluation PUBLIC Eigen3::Eigen)
 

@@ -12,6 +12,7 @@
 #include "evaluation/enu_conversion.h"
 #include "evaluation/error_statistics.h"
 #include "evaluation/pose_interpolation.h"
+#include "evaluation/uncertainty_consistency.h"
 #include "formats/ingest/reader.h"
 #include "formats/odometry/feature_records.h"
 #include "formats/rig.h"
@@ -212,6 +213,7 @@ class RunEvaluation {
     json a = {{"available", true}, {"pairs", c.pairs}, {"pairing", "truth interpolated at each estimated pose's time"}};
     if (not_georeferenced.empty()) {
       a["georeferenced"] = {{"available", true}, {"ape", apeJson(c.georeferenced)}, {"track_frame", trackFrameJson(c.track_georeferenced)}};
+      if (stage == "refine") a["georeferenced"]["uncertainty_consistency"] = uncertaintyConsistency(c);
     } else {
       a["georeferenced"] = unavailable(not_georeferenced);
     }
@@ -447,6 +449,35 @@ class RunEvaluation {
       out["refine_uncertainty"] = unavailable(done_["refine"] ? "refine/uncertainty.json: missing" : notRun("refine"));
     }
     return out;
+  }
+
+  // The refinement's own sigmas against its true errors (evaluation/uncertainty_consistency.h).
+  json uncertaintyConsistency(const ev::TruthComparison& c) {
+    const auto file = stageFile("refine", "uncertainty.json");
+    if (!file) return unavailable("refine/uncertainty.json: missing");
+    const nlohmann::json doc = readJsonFile(*file);
+    if (!doc.value("available", false)) return unavailable("refine/uncertainty.json: available is false");
+    std::vector<double> col[4];
+    const char* names[4] = {"t_s", "sigma_along_m", "sigma_cross_m", "sigma_vertical_m"};
+    for (int k = 0; k < 4; ++k) {
+      if (!doc.contains("columns") || !doc["columns"].contains(names[k]) || !doc["columns"][names[k]].is_array())
+        throw InputError(file->string() + ": columns." + names[k] + ": missing or not an array");
+      for (const auto& v : doc["columns"][names[k]]) {
+        if (!v.is_number()) throw InputError(file->string() + ": columns." + names[k] + ": not a number");
+        col[k].push_back(v.get<double>());
+      }
+    }
+    ev::UncertaintyConsistency u;
+    try {
+      u = ev::uncertaintyConsistency(c.stamps_s, c.track_georeferenced.errors, col[0], col[1], col[2], col[3]);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(file->string() + ": " + e.what());
+    }
+    auto axis = [](const ev::AxisConsistency& a) {
+      return json{{"within_1_sigma", a.within_1_sigma}, {"within_2_sigma", a.within_2_sigma},
+                  {"within_3_sigma", a.within_3_sigma}, {"normalised_rms", a.normalised_rms}};
+    };
+    return {{"available", true}, {"poses", u.poses}, {"along", axis(u.along)}, {"cross", axis(u.cross)}, {"vertical", axis(u.vertical)}};
   }
 
   // Per keyframe sigmas (columns, maybe under "columns"): median and largest of each.

@@ -8,7 +8,8 @@ add_executable(evaluation_test
   absolute_pose_error_test.cpp
   relative_pose_error_test.cpp
   kitti_drift_test.cpp
-  track_frame_errors_test.cpp)
+  track_frame_errors_test.cpp
+  uncertainty_consistency_test.cpp)
 target_link_libraries(evaluation_test PRIVATE metroloc_evaluation GTest::gtest_main)
 gtest_discover_tests(evaluation_test DISCOVERY_TIMEOUT 30)
 

@@ -91,7 +91,7 @@ class Refine(TmpCase):
         return math.dist(p, t[1:4])
 
     def test_refinement_beats_the_odometry_and_keeps_the_anchor(self):
-        results, sigmas = [], []
+        results, sigmas, consistency = [], [], []
         for seed in SEEDS:
             run = self.make_run(seed)
             with self.subTest(seed=seed):
@@ -126,6 +126,13 @@ class Refine(TmpCase):
                 self.assertLess(horiz[0], 0.03, f"seed {seed}: at the RTK start, horizontal sigma {horiz[0]:.3f} m")
                 self.assertGreater(horiz[-1], 1.5 * horiz[0], f"seed {seed}: the uncertainty does not grow in the tunnel")
                 sigmas.append((seed, horiz[0], horiz[-1]))
+                # Evaluate checks those sigmas against the true errors: not wildly overconfident.
+                uc = rep["refine"]["against_truth"]["georeferenced"]["uncertainty_consistency"]
+                self.assertTrue(uc["available"], uc.get("reason"))
+                for axis in ("along", "cross", "vertical"):
+                    self.assertLess(uc[axis]["normalised_rms"], 5.0, f"seed {seed}: {axis} error / sigma RMS")
+                consistency.append((seed, uc["along"]["normalised_rms"], uc["cross"]["normalised_rms"], uc["vertical"]["normalised_rms"]))
+        print("\nerror / sigma RMS along, cross, vertical: " + ", ".join(f"{s}: {a:.2f} {c:.2f} {v:.2f}" for s, a, c, v in consistency))
         print("\nhorizontal sigma start -> end: " + ", ".join(f"{s}: {a * 100:.1f} -> {b * 100:.1f} cm" for s, a, b in sigmas))
         print("\nunaligned ATE odometry -> refined, start error: " +
               ", ".join(f"{s}: {o:.3f} -> {r:.3f} m, {e * 100:.1f} cm" for s, o, r, e in results))
