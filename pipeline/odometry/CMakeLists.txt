@@ -1,5 +1,5 @@
 # The odometry: MetroLIO (sliding-window LiDAR-inertial odometry with rail, edge and plane
-# features). Ceres only in the translation units that build or evaluate costs.
+# features) and MetroVIO (sliding-window visual-inertial odometry with LiDAR depth). Ceres only in the translation units that build or evaluate costs.
 add_library(metroloc_odometry STATIC
   frame_features.cpp
   feature_map.cpp
@@ -9,6 +9,8 @@ add_library(metroloc_odometry STATIC
   marginalization.cpp
   odometry_costs.cpp
   imu_cost.cpp
-  lio_estimator.cpp)
+  lio_estimator.cpp
+  window_prior.cpp
+  vio_costs.cpp)
 target_include_directories(metroloc_odometry PUBLIC ${PROJECT_SOURCE_DIR}/pipeline)
-target_link_libraries(metroloc_odometry PUBLIC metroloc_lidar metroloc_imu Eigen3::Eigen PRIVATE Ceres::ceres metroloc::geographiclib)
+target_link_libraries(metroloc_odometry PUBLIC metroloc_lidar metroloc_imu metroloc_vision Eigen3::Eigen PRIVATE Ceres::ceres metroloc::geographiclib)

@@ -1,0 +1,176 @@
+#include "odometry/window_prior.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <map>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include "odometry/state_prior.h"
+
+namespace metroloc::odometry {
+
+namespace {
+
+int tangentSize(int ambient) { return ambient == 7 ? 6 : ambient; }
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+class MarginalPriorCost : public ceres::CostFunction {
+ public:
+  explicit MarginalPriorCost(const MarginalPrior& p) : prior_(p) {
+    int o = 0;
+    for (const auto& b : p.blocks) {
+      mutable_parameter_block_sizes()->push_back(b.size);
+      offsets_.push_back(o);
+      o += tangentSize(b.size);
+    }
+    set_num_residuals(static_cast<int>(p.r0.size()));
+  }
+
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
+    const int n = static_cast<int>(prior_.J.cols());
+    Eigen::VectorXd dx(n);
+    std::vector<Eigen::Matrix<double, 3, 4>> M(prior_.blocks.size());
+    for (std::size_t k = 0; k < prior_.blocks.size(); ++k) {
+      const double* x = params[k];
+      const std::vector<double>& x0 = prior_.x0[k];
+      const int o = offsets_[k];
+      if (prior_.blocks[k].size == 7) {
+        for (int i = 0; i < 3; ++i) dx[o + i] = x[i] - x0[i];
+        const Eigen::Quaterniond q(x[6], x[3], x[4], x[5]);
+        const Eigen::Quaterniond q0c = Eigen::Quaterniond(x0[6], x0[3], x0[4], x0[5]).conjugate();
+        const Eigen::Quaterniond dq = q * q0c;
+        const double s = dq.w() < 0 ? -2.0 : 2.0;
+        dx.segment<3>(o + 3) = s * dq.vec();
+        // d vec(q p)/d q [x y z w] for p = q0^-1: [pw I - [pv]x, pv].
+        const Eigen::Vector3d pv = q0c.vec();
+        Eigen::Matrix3d px;
+        px << 0, -pv.z(), pv.y(), pv.z(), 0, -pv.x(), -pv.y(), pv.x(), 0;
+        M[k].leftCols<3>() = s * (q0c.w() * Eigen::Matrix3d::Identity() - px);
+        M[k].col(3) = s * pv;
+      } else {
+        for (int i = 0; i < prior_.blocks[k].size; ++i) dx[o + i] = x[i] - x0[i];
+      }
+    }
+    Eigen::Map<Eigen::VectorXd> r(residuals, num_residuals());
+    r = prior_.r0 + prior_.J * dx;
+    if (!jacobians) return true;
+    for (std::size_t k = 0; k < prior_.blocks.size(); ++k) {
+      if (!jacobians[k]) continue;
+      const int size = prior_.blocks[k].size, o = offsets_[k];
+      Eigen::Map<RowMatrix> Jk(jacobians[k], num_residuals(), size);
+      if (size == 7) {
+        Jk.leftCols<3>() = prior_.J.middleCols(o, 3);
+        Jk.rightCols<4>() = prior_.J.middleCols(o + 3, 3) * M[k];
+      } else {
+        Jk = prior_.J.middleCols(o, size);
+      }
+    }
+    return true;
+  }
+
+ private:
+  MarginalPrior prior_;
+  std::vector<int> offsets_;
+};
+
+}  // namespace
+
+bool MarginalPrior::uses(const double* block) const {
+  return std::any_of(blocks.begin(), blocks.end(), [&](const PriorBlock& b) { return b.values == block; });
+}
+
+MarginalPrior marginalize(const std::vector<MarginalizationFactor>& factors, const std::vector<double*>& drop) {
+  // Blocks: the dropped ones first, then the kept ones in order of first use.
+  std::map<const double*, int> sizeOf;
+  std::vector<double*> kept;
+  for (const auto& f : factors) {
+    const auto& sizes = f.cost->parameter_block_sizes();
+    for (std::size_t b = 0; b < f.blocks.size(); ++b) {
+      if (sizeOf.emplace(f.blocks[b], sizes[b]).second &&
+          std::find(drop.begin(), drop.end(), f.blocks[b]) == drop.end())
+        kept.push_back(f.blocks[b]);
+    }
+  }
+  std::map<const double*, int> offset;
+  int m = 0;
+  for (double* d : drop) {
+    auto it = sizeOf.find(d);
+    if (it == sizeOf.end()) continue;  // no factor on it
+    offset[d] = m;
+    m += tangentSize(it->second);
+  }
+  int n = m;
+  for (double* k : kept) {
+    offset[k] = n;
+    n += tangentSize(sizeOf[k]);
+  }
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  for (const auto& f : factors) {
+    const int nr = f.cost->num_residuals();
+    const auto& sizes = f.cost->parameter_block_sizes();
+    Eigen::VectorXd r(nr);
+    std::vector<RowMatrix> J(f.blocks.size());
+    std::vector<double*> jac(f.blocks.size());
+    std::vector<const double*> params(f.blocks.size());
+    for (std::size_t b = 0; b < f.blocks.size(); ++b) {
+      J[b].resize(nr, sizes[b]);
+      jac[b] = J[b].data();
+      params[b] = f.blocks[b];
+    }
+    if (!f.cost->Evaluate(params.data(), r.data(), jac.data())) continue;
+    if (f.loss) {
+      double rho[3];
+      f.loss->Evaluate(r.squaredNorm(), rho);
+      const double s = std::sqrt(std::max(rho[1], 1e-12));
+      r *= s;
+      for (auto& j : J) j *= s;
+    }
+    std::vector<Eigen::MatrixXd> Jt(f.blocks.size());
+    for (std::size_t b = 0; b < f.blocks.size(); ++b)
+      Jt[b] = sizes[b] == 7 ? Eigen::MatrixXd(J[b] * poseTangentJacobian(f.blocks[b])) : Eigen::MatrixXd(J[b]);
+    for (std::size_t a = 0; a < f.blocks.size(); ++a) {
+      const int oa = offset[f.blocks[a]];
+      g.segment(oa, Jt[a].cols()) += Jt[a].transpose() * r;
+      for (std::size_t b = 0; b < f.blocks.size(); ++b)
+        H.block(oa, offset[f.blocks[b]], Jt[a].cols(), Jt[b].cols()) += Jt[a].transpose() * Jt[b];
+    }
+  }
+  const int k = n - m;
+  const Eigen::MatrixXd Hmm = 0.5 * (H.topLeftCorner(m, m) + H.topLeftCorner(m, m).transpose());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> esm(Hmm);
+  const Eigen::VectorXd inv = (esm.eigenvalues().array() > 1e-8).select(esm.eigenvalues().cwiseInverse(), 0.0);
+  const Eigen::MatrixXd Hmm_inv = esm.eigenvectors() * inv.asDiagonal() * esm.eigenvectors().transpose();
+  const Eigen::MatrixXd Hkm = H.bottomLeftCorner(k, m);
+  const Eigen::MatrixXd Hs = H.bottomRightCorner(k, k) - Hkm * Hmm_inv * Hkm.transpose();
+  const Eigen::VectorXd gs = g.tail(k) - Hkm * Hmm_inv * g.head(m);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Hs + Hs.transpose()));
+  const Eigen::VectorXd S = (es.eigenvalues().array() > 1e-8).select(es.eigenvalues(), 0.0);
+  const Eigen::VectorXd Ssqrt = S.cwiseSqrt();
+  const Eigen::VectorXd SinvSqrt = (S.array() > 0).select(Ssqrt.cwiseInverse(), 0.0);
+  MarginalPrior prior;
+  for (double* b : kept) {
+    prior.blocks.push_back({b, sizeOf[b]});
+    prior.x0.emplace_back(b, b + sizeOf[b]);
+  }
+  prior.J = Ssqrt.asDiagonal() * es.eigenvectors().transpose();
+  prior.r0 = SinvSqrt.asDiagonal() * es.eigenvectors().transpose() * gs;
+  return prior;
+}
+
+MarginalPrior marginalPriorOf(const StatePrior& s, double* pose, double* sb) {
+  MarginalPrior p;
+  p.blocks = {{pose, 7}, {sb, 9}};
+  p.x0 = {std::vector<double>(s.pose0, s.pose0 + 7), std::vector<double>(s.sb0, s.sb0 + 9)};
+  p.J = s.J0;
+  p.r0 = s.r0;
+  return p;
+}
+
+ceres::CostFunction* makeMarginalPriorCost(const MarginalPrior& prior) { return new MarginalPriorCost(prior); }
+
+}  // namespace metroloc::odometry
