@@ -23,8 +23,8 @@ ingest:
   max_listed_events: 20
 
 odometry:
-  # lio | vio | fused (the paper's MetroLIO, MetroVIO and MetroLoc columns). vio and fused come
-  # with the visual half (issue 8); until then lio.
+  # lio | vio | fused (the paper's MetroLIO, MetroVIO and MetroLoc columns). fused comes with the
+  # IMU odometry of issue 8; lio and vio run today.
   mode: lio
   # Sliding window: states (LiDAR frame ends) solved together; older ones are marginalised.
   window_frames: 5
@@ -83,6 +83,38 @@ odometry:
   range_noise_m: -1.0
   # Write odometry/features.bin (the per-frame point clusters refinement uses).
   write_features: true
+  # MetroVIO (mode vio, docs/ODOMETRY.md): the point front end (VINS-Mono's tracker) and the
+  # visual-inertial sliding window with LiDAR depth.
+  vio:
+    # Tracked points: most per image, least distance between new corners (px), fewer tracked than
+    # min_tracked reports the image; fundamental-matrix RANSAC threshold (px on a 460 px focal, as
+    # VINS-Mono); KLT forward-backward check (px); CLAHE contrast equalisation (dark tunnels).
+    max_points: 150
+    min_distance_px: 30.0
+    min_tracked: 20
+    ransac_threshold_px: 1.0
+    max_backtrack_error_px: 0.5
+    equalize: true
+    # Window of image states (VINS-Mono: 10); reprojection sigma (px) and Cauchy loss scale on the
+    # whitened residual; Levenberg-Marquardt iterations per image.
+    window_frames: 10
+    pixel_sigma_px: 1.5
+    cauchy_whitened: 1.0
+    max_iterations: 6
+    # A feature whose reprojection error exceeds this after a solve is removed (px).
+    outlier_px: 3.0
+    # Parallax (deg) needed to triangulate a feature that has no LiDAR depth.
+    min_triangulation_deg: 1.0
+    # LiDAR depth for the tracked points: the latest de-skewed LiDAR frame projected into the image;
+    # depth from a plane fitted to the projected points within the radius (px), at least
+    # depth_min_points, plane rms at most depth_max_plane_rms_m; its prior sigma is
+    # lidar_depth_sigma_m + lidar_depth_sigma_rel x depth.
+    use_lidar_depth: true
+    depth_search_radius_px: 4.0
+    depth_min_points: 4
+    depth_max_plane_rms_m: 0.03
+    lidar_depth_sigma_m: 0.05
+    lidar_depth_sigma_rel: 0.01
 
 refine:
   # Use the wheel odometer as a speed factor with an estimated scale.

@@ -11,6 +11,7 @@ add_library(metroloc_odometry STATIC
   imu_cost.cpp
   lio_estimator.cpp
   window_prior.cpp
-  vio_costs.cpp)
+  vio_costs.cpp
+  vio_estimator.cpp)
 target_include_directories(metroloc_odometry PUBLIC ${PROJECT_SOURCE_DIR}/pipeline)
 target_link_libraries(metroloc_odometry PUBLIC metroloc_lidar metroloc_imu metroloc_vision Eigen3::Eigen PRIVATE Ceres::ceres metroloc::geographiclib)

@@ -9,14 +9,17 @@ using namespace metroloc;
 
 int main(int argc, char** argv) {
   const StageSpec spec{"odometry",
-                       "IMU-centric LiDAR-inertial odometry (MetroLIO): rail, edge and plane features in a sliding window",
-                       "ingest/ (imu, lidar, gnss for the start's origin and heading), ingest/rig.yaml",
-                       "odometry/: trajectory.tum frames.tum georef.json diagnostics.json rail_points.bin features.bin"};
+                       "IMU-centric odometry: LiDAR-inertial (MetroLIO, mode lio: rail, edge and plane features) or visual-inertial (MetroVIO, mode vio: tracked points with LiDAR depth) in a sliding window",
+                       "ingest/ (imu, lidar, camera in vio mode, gnss for the start's origin and heading), ingest/rig.yaml",
+                       "odometry/: trajectory.tum frames.tum georef.json diagnostics.json rail_points.bin features.bin (vio: vio_diagnostics.json)"};
   return runStage(argc, argv, spec, [](StageContext& ctx) {
     const std::string mode = ctx.stageConfig().getString("mode");
-    if (mode != "lio")
-      throw ConfigError("odometry.mode: '" + mode + "' is not available yet (only 'lio'; vio and fused come with issue 8)");
+    if (mode != "lio" && mode != "vio")
+      throw ConfigError("odometry.mode: '" + mode + "' is not available yet (lio or vio; fused comes with issue 8)");
     ctx.requireStage("ingest");
-    runLidarInertialOdometry(ctx);
+    if (mode == "vio")
+      runVisualInertialOdometry(ctx);
+    else
+      runLidarInertialOdometry(ctx);
   });
 }

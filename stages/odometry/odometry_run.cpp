@@ -71,14 +71,6 @@ LioConfig lioConfig(const Config& c) {
 }
 
 
-imu::ImuMeasurement measurementOf(const ImuSample& s) {
-  imu::ImuMeasurement m;
-  m.t_s = s.t_s;
-  m.gyro_rad_s = Eigen::Vector3d(s.gyro_rad_s[0], s.gyro_rad_s[1], s.gyro_rad_s[2]);
-  m.accel_m_s2 = Eigen::Vector3d(s.accel_m_s2[0], s.accel_m_s2[1], s.accel_m_s2[2]);
-  return m;
-}
-
 FeatureRecord recordOf(std::uint8_t kind, const odometry::VoxelKey& key, const lidar::PointCluster& c) {
   FeatureRecord r{};
   r.kind = kind;
@@ -139,18 +131,7 @@ class OutputWriter {
     if (features_) features_->close();
     writeTumTrajectoryFile(out_ / "trajectory.tum", imuRate_);
     writeTumTrajectoryFile(out_ / "frames.tum", frames_);
-    nlohmann::json g = {{"lat_deg", start.lat_deg},
-                        {"lon_deg", start.lon_deg},
-                        {"h_m", start.h_m},
-                        {"georeferenced", start.georeferenced},
-                        {"frame", "ENU"},
-                        {"origin_source", start.georeferenced ? "rtk_rest_mean" : "none"},
-                        {"heading_source", start.heading_source},
-                        {"heading_deg", start.heading_deg},
-                        {"heading_sigma_deg", start.heading_sigma_deg},
-                        {"rest_fixes", start.rest_fixes},
-                        {"heading_fixes", start.heading_fixes}};
-    writeJson(out_ / "georef.json", g);
+    writeGeorefJson(out_ / "georef.json", start);
     nlohmann::json d;
     auto col = [&](const char* name, auto get) {
       nlohmann::json a = nlohmann::json::array();
@@ -216,17 +197,17 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-void runLidarInertialOdometry(StageContext& ctx) {
-  const fs::path ingestDir = ctx.runDir() / "ingest";
-  const Rig rig = readRigFile(ingestDir / "rig.yaml");
-  const IngestReader in(ingestDir);
-  LioConfig config = lioConfig(ctx.stageConfig());
-  if (config.features.range_noise_m < 0) config.features.range_noise_m = rig.lidar.range_noise_m.value_or(0.02);
-  const auto frames = in.lidarFrames();
-  const auto imuAll = in.imu();
-  if (frames.empty()) throw InputError((ingestDir / "lidar_index.bin").string() + ": no LiDAR frames");
-  if (imuAll.size() < 2) throw InputError((ingestDir / "imu.bin").string() + ": fewer than two IMU samples");
+imu::ImuMeasurement measurementOf(const ImuSample& s) {
+  imu::ImuMeasurement m;
+  m.t_s = s.t_s;
+  m.gyro_rad_s = Eigen::Vector3d(s.gyro_rad_s[0], s.gyro_rad_s[1], s.gyro_rad_s[2]);
+  m.accel_m_s2 = Eigen::Vector3d(s.accel_m_s2[0], s.accel_m_s2[1], s.accel_m_s2[2]);
+  return m;
+}
 
+odometry::StartAlignment alignRunStart(StageContext& ctx, const IngestReader& in, const Rig& rig, double t_state_s) {
+  const fs::path ingestDir = in.dir();
+  const auto imuAll = in.imu();
   // The start: origin and heading from the RTK fixes, attitude and gyro bias from the IMU at rest.
   std::vector<odometry::GnssObservation> fixes;
   if (in.hasGnss())
@@ -239,23 +220,55 @@ void runLidarInertialOdometry(StageContext& ctx) {
   const Eigen::Vector3d lever = rig.gnss ? Eigen::Vector3d(rig.gnss->lever_arm_m[0], rig.gnss->lever_arm_m[1],
                                                            rig.gnss->lever_arm_m[2])
                                          : Eigen::Vector3d::Zero();
-  // The first frame whose start follows the first IMU sample.
-  std::size_t first = 0;
-  while (first < frames.size() && frames[first].t_start_s < imuAll.front().t_s) ++first;
-  if (first >= frames.size()) throw InputError((ingestDir / "lidar_index.bin").string() + ": no LiDAR frame after the first IMU sample");
-  const auto frameEnd = [&](std::size_t i) { return frames[i].t_start_s + frames[i].sweep_s; };
   odometry::StartAlignment start;
   try {
     odometry::StartAlignmentConfig sc;
     const imu::ImuNoise noise = imuNoiseOf(rig);
     sc.gyro_noise_rad_s_sqrt_hz = noise.gyro_noise_rad_s_sqrt_hz;
     sc.accel_noise_m_s2_sqrt_hz = noise.accel_noise_m_s2_sqrt_hz;
-    start = odometry::alignStart(restImu, fixes, lever, frameEnd(first), sc);
+    start = odometry::alignStart(restImu, fixes, lever, t_state_s, sc);
   } catch (const std::runtime_error& e) {
     throw InputError((ingestDir / "imu.bin").string() + ": start alignment: " + e.what());
   }
   if (!start.georeferenced) ctx.warn("no RTK fix at rest at the start: the odometry frame is not georeferenced");
   if (start.heading_source == "none") ctx.warn("no RTK track at the start: heading 0 (not north-referenced)");
+  return start;
+}
+
+void writeGeorefJson(const fs::path& file, const odometry::StartAlignment& start) {
+  nlohmann::json g = {{"lat_deg", start.lat_deg},
+                      {"lon_deg", start.lon_deg},
+                      {"h_m", start.h_m},
+                      {"georeferenced", start.georeferenced},
+                      {"frame", "ENU"},
+                      {"origin_source", start.georeferenced ? "rtk_rest_mean" : "none"},
+                      {"heading_source", start.heading_source},
+                      {"heading_deg", start.heading_deg},
+                      {"heading_sigma_deg", start.heading_sigma_deg},
+                      {"rest_fixes", start.rest_fixes},
+                      {"heading_fixes", start.heading_fixes}};
+  std::ofstream f(file);
+  f << g.dump(1) << "\n";
+  if (!f) throw std::runtime_error(file.string() + ": write failed");
+}
+
+void runLidarInertialOdometry(StageContext& ctx) {
+  const fs::path ingestDir = ctx.runDir() / "ingest";
+  const Rig rig = readRigFile(ingestDir / "rig.yaml");
+  const IngestReader in(ingestDir);
+  LioConfig config = lioConfig(ctx.stageConfig());
+  if (config.features.range_noise_m < 0) config.features.range_noise_m = rig.lidar.range_noise_m.value_or(0.02);
+  const auto frames = in.lidarFrames();
+  const auto imuAll = in.imu();
+  if (frames.empty()) throw InputError((ingestDir / "lidar_index.bin").string() + ": no LiDAR frames");
+  if (imuAll.size() < 2) throw InputError((ingestDir / "imu.bin").string() + ": fewer than two IMU samples");
+
+  // The first frame whose start follows the first IMU sample.
+  std::size_t first = 0;
+  while (first < frames.size() && frames[first].t_start_s < imuAll.front().t_s) ++first;
+  if (first >= frames.size()) throw InputError((ingestDir / "lidar_index.bin").string() + ": no LiDAR frame after the first IMU sample");
+  const auto frameEnd = [&](std::size_t i) { return frames[i].t_start_s + frames[i].sweep_s; };
+  const odometry::StartAlignment start = alignRunStart(ctx, in, rig, frameEnd(first));
 
   const imu::EarthModel earth(start.lat_deg, start.lon_deg, start.h_m, start.georeferenced, true);
   odometry::LioEstimator lio(config, imuNoiseOf(rig), earth, isometryOf(rig.lidar.T_imu_lidar));

@@ -1,0 +1,462 @@
+#include "odometry/vio_estimator.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <unordered_map>
+
+#include "imu/imu_factor.h"  // makePoseManifold
+#include "imu/imu_preintegrator.h"
+#include "imu/imu_propagator.h"
+#include "lidar/deskew.h"
+#include "odometry/imu_slice.h"
+#include "odometry/odometry_costs.h"
+#include "odometry/state_prior.h"
+#include "odometry/vio_costs.h"
+#include "odometry/window_prior.h"
+
+namespace metroloc::odometry {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+constexpr std::size_t kNoImage = std::numeric_limits<std::size_t>::max();
+constexpr int kMinFeaturesConstrained = 10;
+
+struct VFrame {
+  std::size_t index = kNoImage;
+  double t_s = 0.0;
+  double pose[7] = {0, 0, 0, 0, 0, 0, 1};
+  double sb[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  std::unique_ptr<imu::ImuPreintegrator> pre;  // from the previous frame to this one
+  Eigen::Vector3d g_world = Eigen::Vector3d(0, 0, -9.80665);
+  std::vector<imu::ImuMeasurement> imu;        // Earth rate removed, from the previous frame
+  VioDiagnostics diag;
+
+  Eigen::Isometry3d T() const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(pose[6], pose[3], pose[4], pose[5]).normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(pose[0], pose[1], pose[2]);
+    return T;
+  }
+  void setState(const ImuState& s) {
+    const Eigen::Quaterniond q(s.T_world_imu.linear());
+    for (int i = 0; i < 3; ++i) pose[i] = s.T_world_imu.translation()[i];
+    pose[3] = q.x(), pose[4] = q.y(), pose[5] = q.z(), pose[6] = q.w();
+    for (int i = 0; i < 3; ++i) sb[i] = s.v_world[i], sb[3 + i] = s.accel_bias[i], sb[6 + i] = s.gyro_bias[i];
+    t_s = s.t_s;
+  }
+  ImuState state() const {
+    ImuState s;
+    s.t_s = t_s;
+    s.T_world_imu = T();
+    s.v_world = Eigen::Vector3d(sb[0], sb[1], sb[2]);
+    s.accel_bias = Eigen::Vector3d(sb[3], sb[4], sb[5]);
+    s.gyro_bias = Eigen::Vector3d(sb[6], sb[7], sb[8]);
+    return s;
+  }
+};
+
+struct Observation {
+  VFrame* frame;
+  Eigen::Vector2d xy;
+  double lidar_depth_m;  // NaN: none
+};
+
+struct Feature {
+  std::vector<Observation> obs;  // obs[0] is the anchor
+  double inverse_depth = 0.0;
+  bool initialised = false;
+  bool lidar = false;  // anchored with a LiDAR depth (and its prior)
+  double lidar_inverse_depth = 0.0, lidar_sqrt_information = 0.0;
+};
+
+}  // namespace
+
+struct VioEstimator::Impl {
+  VioConfig config;
+  imu::ImuNoise noise;
+  imu::EarthModel earth;
+  vision::PinholeCamera camera;
+  Eigen::Isometry3d T_imu_camera, T_imu_lidar;
+  std::vector<imu::ImuMeasurement> imu;  // raw, from the oldest window state on
+  std::deque<std::unique_ptr<VFrame>> window;
+  MarginalPrior prior;
+  std::unordered_map<std::uint64_t, Feature> features;
+  vision::LidarDepthImage depthImage;
+  std::vector<Eigen::Vector3f> lidarWorld;  // the latest de-skewed LiDAR frame, world frame
+  double lidarTime = -std::numeric_limits<double>::infinity();
+  VioDiagnostics lastDiag;
+
+  Impl(const VioConfig& c, const imu::ImuNoise& n, const imu::EarthModel& e, const vision::PinholeCamera& cam,
+       const Eigen::Isometry3d& Tc, const Eigen::Isometry3d& Tl)
+      : config(c), noise(n), earth(e), camera(cam), T_imu_camera(Tc), T_imu_lidar(Tl), depthImage(c.depth, cam) {}
+
+  double sqrtInfoReprojection() const { return camera.fx / config.pixel_sigma_px; }
+
+  // IMU propagation from a window state over raw measurements up to t1 (Earth rate removed).
+  std::vector<imu::ImuMeasurement> propagate(const VFrame& from, double t1, std::unique_ptr<imu::ImuPropagator>& prop,
+                                             Eigen::Vector3d& g) const {
+    const ImuState s = from.state();
+    std::vector<imu::ImuMeasurement> slice = imuSlice(imu, from.t_s, t1);
+    removeEarthRate(slice, earth, s.T_world_imu.linear(), s.v_world);
+    g = earth.gravity_world(s.T_world_imu.translation());
+    imu::NavState nav;
+    nav.t_s = from.t_s;
+    nav.R_world_imu = s.T_world_imu.linear();
+    nav.p_world_imu = s.T_world_imu.translation();
+    nav.v_world = s.v_world;
+    prop = std::make_unique<imu::ImuPropagator>(nav, s.accel_bias, s.gyro_bias, g);
+    for (const auto& m : slice) prop->integrate(m);
+    return slice;
+  }
+
+  // Depth of the newest frame's tracked points from the latest LiDAR frame.
+  std::vector<double> associateDepth(const VFrame& f, const vision::TrackedFrame& tf) {
+    std::vector<double> depth(tf.points.size(), std::numeric_limits<double>::quiet_NaN());
+    if (!config.use_lidar_depth || lidarWorld.empty() || f.t_s - lidarTime > config.lidar_max_age_s) return depth;
+    const Eigen::Isometry3f T_camera_world = (f.T() * T_imu_camera).inverse().cast<float>();
+    thread_local std::vector<Eigen::Vector3f> pc;
+    pc.resize(lidarWorld.size());
+    for (std::size_t i = 0; i < lidarWorld.size(); ++i) pc[i] = T_camera_world * lidarWorld[i];
+    depthImage.setPoints(pc);
+    for (std::size_t i = 0; i < tf.points.size(); ++i) {
+      const vision::PointDepth d = depthImage.depthAt(tf.points[i].uv_px, tf.points[i].xy_normalised);
+      if (d.valid()) depth[i] = d.depth_m;
+    }
+    return depth;
+  }
+
+  // Inverse depth of a feature without LiDAR depth from its anchor and newest views; false when
+  // they are too close in angle.
+  bool triangulate(Feature& ft) const {
+    const Observation& a = ft.obs.front();
+    const Observation& b = ft.obs.back();
+    const Eigen::Isometry3d Ta = a.frame->T() * T_imu_camera, Tb = b.frame->T() * T_imu_camera;
+    const Eigen::Vector3d ra = Ta.linear() * Eigen::Vector3d(a.xy.x(), a.xy.y(), 1.0);
+    const Eigen::Vector3d rb = Tb.linear() * Eigen::Vector3d(b.xy.x(), b.xy.y(), 1.0);
+    const double angle = std::acos(std::clamp(ra.normalized().dot(rb.normalized()), -1.0, 1.0));
+    if (angle < config.min_triangulation_deg * M_PI / 180.0) return false;
+    // Closest points of the two rays: ca + s ra ~ cb + t rb; s is the anchor's camera z.
+    const Eigen::Vector3d d = Tb.translation() - Ta.translation();
+    Eigen::Matrix2d A;
+    A << ra.dot(ra), -ra.dot(rb), ra.dot(rb), -rb.dot(rb);
+    const Eigen::Vector2d st = A.colPivHouseholderQr().solve(Eigen::Vector2d(ra.dot(d), rb.dot(d)));
+    if (!(st[0] > config.min_depth_m) || st[0] > config.max_depth_m || !(st[1] > 0)) return false;
+    ft.inverse_depth = 1.0 / st[0];
+    return true;
+  }
+
+  bool usable(Feature& ft) {
+    if (ft.obs.size() < 2) return false;
+    if (!ft.initialised) {
+      if (ft.lidar) {
+        ft.inverse_depth = ft.lidar_inverse_depth;
+        ft.initialised = true;
+      } else {
+        ft.initialised = triangulate(ft);
+      }
+    }
+    return ft.initialised;
+  }
+
+  ceres::CostFunction* reprojection(const Feature& ft, std::size_t k) const {
+    return makeReprojectionCost(ft.obs[0].xy, ft.obs[k].xy, T_imu_camera, sqrtInfoReprojection());
+  }
+
+  static ceres::Solver::Options solverOptions(int iterations) {
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::DENSE_SCHUR;
+    options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    options.max_num_iterations = iterations;
+    options.num_threads = 1;
+    options.logging_type = ceres::SILENT;
+    return options;
+  }
+
+  void solve(VFrame& newest) {
+    ceres::Problem problem;
+    auto* ordering = new ceres::ParameterBlockOrdering;
+    for (auto& f : window) {
+      problem.AddParameterBlock(f->pose, 7, imu::makePoseManifold());
+      problem.AddParameterBlock(f->sb, 9);
+      ordering->AddElementToGroup(f->pose, 1);
+      ordering->AddElementToGroup(f->sb, 1);
+    }
+    if (!prior.empty()) {
+      std::vector<double*> blocks;
+      for (const auto& b : prior.blocks) blocks.push_back(b.values);
+      problem.AddResidualBlock(makeMarginalPriorCost(prior), nullptr, blocks);
+    }
+    for (std::size_t k = 1; k < window.size(); ++k) {
+      VFrame& a = *window[k - 1];
+      VFrame& b = *window[k];
+      problem.AddResidualBlock(makeImuCost(b.pre.get(), b.g_world), nullptr, a.pose, a.sb, b.pose, b.sb);
+    }
+    std::vector<Feature*> used;
+    int factors = 0;
+    for (auto& [id, ft] : features) {
+      if (!usable(ft)) continue;
+      used.push_back(&ft);
+      problem.AddParameterBlock(&ft.inverse_depth, 1);
+      ordering->AddElementToGroup(&ft.inverse_depth, 0);
+      for (std::size_t k = 1; k < ft.obs.size(); ++k, ++factors)
+        problem.AddResidualBlock(reprojection(ft, k), new ceres::CauchyLoss(config.cauchy_whitened), ft.obs[0].frame->pose,
+                                 ft.obs[k].frame->pose, &ft.inverse_depth);
+      if (ft.lidar)
+        problem.AddResidualBlock(makeInverseDepthPriorCost(ft.lidar_inverse_depth, ft.lidar_sqrt_information), nullptr,
+                                 &ft.inverse_depth);
+    }
+    ceres::Solver::Options options = solverOptions(config.max_iterations);
+    if (used.empty()) {
+      delete ordering;
+      options.linear_solver_type = ceres::DENSE_QR;
+    } else {
+      options.linear_solver_ordering.reset(ordering);
+    }
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    newest.diag.iterations = static_cast<int>(summary.iterations.size());
+    newest.diag.features_used = static_cast<int>(used.size());
+    newest.diag.reprojection_factors = factors;
+    newest.diag.visually_constrained = static_cast<int>(used.size()) >= kMinFeaturesConstrained;
+    int lidarUsed = 0;
+    for (auto* ft : used) lidarUsed += ft->lidar;
+    newest.diag.features_lidar_depth = lidarUsed;
+
+    // Reprojection statistics and outlier removal.
+    double sq = 0.0;
+    int n = 0, removed = 0;
+    const double pxPerWhitened = config.pixel_sigma_px;
+    for (auto it = features.begin(); it != features.end();) {
+      Feature& ft = it->second;
+      if (!ft.initialised || ft.obs.size() < 2) {
+        ++it;
+        continue;
+      }
+      bool bad = !(ft.inverse_depth > 1.0 / config.max_depth_m) || ft.inverse_depth > 1.0 / config.min_depth_m;
+      for (std::size_t k = 1; k < ft.obs.size() && !bad; ++k) {
+        std::unique_ptr<ceres::CostFunction> c(reprojection(ft, k));
+        const double* params[3] = {ft.obs[0].frame->pose, ft.obs[k].frame->pose, &ft.inverse_depth};
+        double r[2];
+        c->Evaluate(params, r, nullptr);
+        const double e2 = (r[0] * r[0] + r[1] * r[1]) * pxPerWhitened * pxPerWhitened;
+        sq += e2;
+        ++n;
+        if (e2 > config.outlier_px * config.outlier_px) bad = true;
+      }
+      if (bad) {
+        ++removed;
+        it = features.erase(it);  // its id starts a new feature when seen again
+      } else {
+        ++it;
+      }
+    }
+    newest.diag.reprojection_rms_px = n > 0 ? std::sqrt(sq / n) : 0.0;
+    newest.diag.outliers_removed = removed;
+  }
+
+  void repropagateIfNeeded() {
+    for (std::size_t k = 1; k < window.size(); ++k) {
+      VFrame& a = *window[k - 1];
+      VFrame& b = *window[k];
+      const Eigen::Vector3d ba(a.sb[3], a.sb[4], a.sb[5]), bg(a.sb[6], a.sb[7], a.sb[8]);
+      if ((ba - b.pre->accelBias()).norm() > 0.02 || (bg - b.pre->gyroBias()).norm() > 2e-4) b.pre->repropagate(ba, bg);
+    }
+  }
+
+  VioOutput output(VFrame& f) {
+    VioOutput o;
+    o.state = f.state();
+    o.diagnostics = f.diag;
+    o.imu_from_previous = std::move(f.imu);
+    return o;
+  }
+
+  // Marginalises the oldest state with the features anchored in it (VINS-Mono's MARGIN_OLD).
+  std::vector<VioOutput> marginalizeIfFull() {
+    std::vector<VioOutput> out;
+    while (static_cast<int>(window.size()) > config.window_frames) {
+      const auto t0 = Clock::now();
+      VFrame& a = *window[0];
+      VFrame& b = *window[1];
+      std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+      std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+      std::vector<MarginalizationFactor> factors;
+      std::vector<double*> drop = {a.pose, a.sb};
+      if (!prior.empty()) {
+        costs.emplace_back(makeMarginalPriorCost(prior));
+        std::vector<double*> blocks;
+        for (const auto& blk : prior.blocks) blocks.push_back(blk.values);
+        factors.push_back({costs.back().get(), nullptr, blocks});
+      }
+      costs.emplace_back(makeImuCost(b.pre.get(), b.g_world));
+      factors.push_back({costs.back().get(), nullptr, {a.pose, a.sb, b.pose, b.sb}});
+      for (auto& [id, ft] : features) {
+        if (ft.obs.front().frame != &a || !ft.initialised || ft.obs.size() < 2) continue;
+        drop.push_back(&ft.inverse_depth);
+        for (std::size_t k = 1; k < ft.obs.size(); ++k) {
+          costs.emplace_back(reprojection(ft, k));
+          losses.emplace_back(new ceres::CauchyLoss(config.cauchy_whitened));
+          factors.push_back({costs.back().get(), losses.back().get(), {a.pose, ft.obs[k].frame->pose, &ft.inverse_depth}});
+        }
+        if (ft.lidar) {
+          costs.emplace_back(makeInverseDepthPriorCost(ft.lidar_inverse_depth, ft.lidar_sqrt_information));
+          factors.push_back({costs.back().get(), nullptr, {&ft.inverse_depth}});
+        }
+      }
+      prior = marginalize(factors, drop);
+      // Every feature anchored in the oldest frame leaves with it; seen again, it starts anew
+      // (its observations so far are in the prior, not counted twice).
+      for (auto it = features.begin(); it != features.end();)
+        it = it->second.obs.front().frame == &a ? features.erase(it) : std::next(it);
+      window[1]->diag.time_marginalize_ms += msSince(t0);
+      out.push_back(output(a));
+      window.pop_front();
+    }
+    // Raw IMU before the oldest state is no longer needed.
+    const double tOld = window.front()->t_s;
+    auto keep = std::lower_bound(imu.begin(), imu.end(), tOld,
+                                 [](const imu::ImuMeasurement& m, double t) { return m.t_s < t; });
+    if (keep != imu.begin()) imu.erase(imu.begin(), keep - 1);
+    return out;
+  }
+};
+
+VioEstimator::VioEstimator(const VioConfig& config, const imu::ImuNoise& noise, const imu::EarthModel& earth,
+                           const vision::PinholeCamera& camera, const Eigen::Isometry3d& T_imu_camera,
+                           const Eigen::Isometry3d& T_imu_lidar)
+    : impl_(new Impl(config, noise, earth, camera, T_imu_camera, T_imu_lidar)) {}
+
+VioEstimator::~VioEstimator() = default;
+
+void VioEstimator::initialize(const ImuState& start, const StateSigmas& s) {
+  auto f = std::make_unique<VFrame>();
+  f->setState(start);
+  f->diag.t_s = start.t_s;
+  StatePrior sp;
+  std::copy(f->pose, f->pose + 7, sp.pose0);
+  std::copy(f->sb, f->sb + 9, sp.sb0);
+  Vector15d sig;
+  sig << s.position_m, s.position_m, s.position_m, s.roll_pitch_rad, s.roll_pitch_rad, s.yaw_rad, s.velocity_m_s,
+      s.velocity_m_s, s.velocity_m_s, s.accel_bias_m_s2, s.accel_bias_m_s2, s.accel_bias_m_s2, s.gyro_bias_rad_s,
+      s.gyro_bias_rad_s, s.gyro_bias_rad_s;
+  sp.J0 = sig.cwiseInverse().asDiagonal();
+  sp.r0.setZero();
+  impl_->window.clear();
+  impl_->features.clear();
+  impl_->prior = marginalPriorOf(sp, f->pose, f->sb);
+  impl_->window.push_back(std::move(f));
+}
+
+void VioEstimator::addImu(const imu::ImuMeasurement& m) {
+  if (!impl_->imu.empty() && m.t_s <= impl_->imu.back().t_s) return;
+  impl_->imu.push_back(m);
+}
+
+void VioEstimator::addLidarFrame(double t_start_s, double t_end_s, const std::vector<Eigen::Vector3f>& points_lidar,
+                                 const std::vector<float>& t_rel_s) {
+  Impl& I = *impl_;
+  if (!I.config.use_lidar_depth || points_lidar.empty()) return;
+  // The latest window state at or before the sweep's start (else the oldest).
+  const VFrame* base = I.window.front().get();
+  for (const auto& f : I.window)
+    if (f->t_s <= t_start_s) base = f.get();
+  if (I.imu.empty() || I.imu.back().t_s < t_end_s || I.imu.front().t_s > base->t_s) return;
+  std::unique_ptr<imu::ImuPropagator> prop;
+  Eigen::Vector3d g;
+  I.propagate(*base, t_end_s, prop, g);
+  std::vector<Eigen::Vector3f> pts = points_lidar;
+  lidar::deskewPoints(*prop, I.T_imu_lidar, t_start_s, t_end_s, t_rel_s, pts, {I.config.deskew_step_s});
+  const Eigen::Isometry3f T_world_lidar = (prop->stateAt(t_end_s).T_world_imu() * I.T_imu_lidar).cast<float>();
+  I.lidarWorld.resize(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) I.lidarWorld[i] = T_world_lidar * pts[i];
+  I.lidarTime = t_end_s;
+}
+
+std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vision::TrackedFrame& tf) {
+  Impl& I = *impl_;
+  const auto t0 = Clock::now();
+  const double t = tf.t_s;
+  VFrame& last = *I.window.back();
+  const bool first = I.window.size() == 1 && !last.pre && last.index == kNoImage && std::abs(last.t_s - t) < 1e-6;
+  VFrame* fp = &last;
+  if (!first) {
+    if (t <= last.t_s) return {};
+    auto fresh = std::make_unique<VFrame>();
+    std::unique_ptr<imu::ImuPropagator> prop;
+    const ImuState s = last.state();
+    fresh->imu = I.propagate(last, t, prop, fresh->g_world);
+    fresh->pre = std::make_unique<imu::ImuPreintegrator>(s.accel_bias, s.gyro_bias, I.noise);
+    for (const auto& m : fresh->imu) fresh->pre->integrate(m);
+    const imu::NavState end = prop->stateAt(t);
+    ImuState pred = s;
+    pred.t_s = t;
+    pred.T_world_imu = end.T_world_imu();
+    pred.v_world = end.v_world;
+    fresh->setState(pred);
+    fp = fresh.get();
+    I.window.push_back(std::move(fresh));
+  }
+  VFrame& f = *fp;
+  f.index = image_index;
+  f.t_s = t;
+  f.diag = {};
+  f.diag.t_s = t;
+  f.diag.image_index = image_index;
+  f.diag.tracked = tf.stats.tracked;
+  f.diag.detected = tf.stats.detected;
+  f.diag.lost_flow = tf.stats.lost_flow;
+  f.diag.lost_backtrack = tf.stats.lost_backtrack;
+  f.diag.lost_ransac = tf.stats.lost_ransac;
+  f.diag.too_few_tracked = tf.stats.too_few_tracked;
+  f.diag.time_track_ms = tf.stats.time_ms;
+
+  const auto tDepth = Clock::now();
+  const std::vector<double> depth = I.associateDepth(f, tf);
+  f.diag.time_depth_ms = msSince(tDepth);
+  for (std::size_t i = 0; i < tf.points.size(); ++i) {
+    const auto& p = tf.points[i];
+    const bool hasDepth = depth[i] == depth[i];
+    f.diag.depth_associated += hasDepth;
+    Feature& ft = I.features[p.id];
+    // A feature not yet initialised without LiDAR depth moves its anchor to the first view that has one.
+    if (hasDepth && !ft.initialised && !ft.lidar) ft.obs.clear();
+    if (ft.obs.empty() && hasDepth) {
+      ft.lidar = true;
+      ft.lidar_inverse_depth = 1.0 / depth[i];
+      const double sigma = I.config.lidar_depth_sigma_m + I.config.lidar_depth_sigma_rel * depth[i];
+      ft.lidar_sqrt_information = depth[i] * depth[i] / sigma;
+    }
+    ft.obs.push_back({&f, p.xy_normalised, depth[i]});
+  }
+  // Features no longer tracked keep their observations until their anchor leaves the window.
+
+  const auto tSolve = Clock::now();
+  if (I.window.size() > 1) I.solve(f);
+  f.diag.time_solve_ms = msSince(tSolve);
+  I.repropagateIfNeeded();
+  std::vector<VioOutput> out = I.marginalizeIfFull();
+  f.diag.time_total_ms = msSince(t0) + f.diag.time_track_ms;
+  I.lastDiag = f.diag;
+  return out;
+}
+
+std::vector<VioOutput> VioEstimator::flush() {
+  std::vector<VioOutput> out;
+  for (auto& f : impl_->window) out.push_back(impl_->output(*f));
+  impl_->window.clear();
+  impl_->features.clear();
+  return out;
+}
+
+ImuState VioEstimator::latest() const { return impl_->window.back()->state(); }
+
+const VioDiagnostics& VioEstimator::latestDiagnostics() const { return impl_->lastDiag; }
+
+}  // namespace metroloc::odometry
