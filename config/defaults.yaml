@@ -91,6 +91,8 @@ odometry:
     # VINS-Mono); KLT forward-backward check (px); CLAHE contrast equalisation (dark tunnels).
     max_points: 150
     min_distance_px: 30.0
+    # Detect new corners only when at least this many of max_points are missing.
+    min_missing_to_detect: 15
     min_tracked: 20
     ransac_threshold_px: 1.0
     max_backtrack_error_px: 0.5

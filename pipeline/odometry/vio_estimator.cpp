@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -25,6 +26,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 constexpr std::size_t kNoImage = std::numeric_limits<std::size_t>::max();
 constexpr int kMinFeaturesConstrained = 10;
 
@@ -382,6 +388,7 @@ void VioEstimator::addLidarFrame(double t_start_s, double t_end_s, const std::ve
 std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vision::TrackedFrame& tf) {
   Impl& I = *impl_;
   const auto t0 = Clock::now();
+  const double cpu0 = threadCpuMs();
   const double t = tf.t_s;
   VFrame& last = *I.window.back();
   const bool first = I.window.size() == 1 && !last.pre && last.index == kNoImage && std::abs(last.t_s - t) < 1e-6;
@@ -443,6 +450,7 @@ std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vis
   I.repropagateIfNeeded();
   std::vector<VioOutput> out = I.marginalizeIfFull();
   f.diag.time_total_ms = msSince(t0) + f.diag.time_track_ms;
+  f.diag.cpu_total_ms = threadCpuMs() - cpu0 + tf.stats.cpu_ms;
   I.lastDiag = f.diag;
   return out;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <numeric>
 #include <stdexcept>
 
@@ -11,11 +12,22 @@
 
 namespace metroloc::vision {
 
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+}  // namespace
+
 struct PointTracker::Impl {
   PointTrackerConfig config;
   PinholeCamera camera;
   cv::Ptr<cv::CLAHE> clahe;
   cv::Mat previous;
+  std::vector<cv::Mat> previousPyramid;  // built once per image, used by the forward and backward flow
   std::vector<TrackedPoint> points;  // of the previous frame
   std::uint64_t nextId = 0;
 
@@ -37,14 +49,15 @@ struct PointTracker::Impl {
   }
 
   // Tracks `points` from `previous` into `img`, applying the flow, backtrack and RANSAC checks.
-  void trackInto(const cv::Mat& img, TrackStats& stats) {
-    if (points.empty() || previous.empty()) return;
+  void trackInto(const cv::Mat& img, const std::vector<cv::Mat>& pyramid, TrackStats& stats) {
+    if (points.empty() || previousPyramid.empty()) return;
+    const auto tFlow = Clock::now();
     std::vector<cv::Point2f> p0, p1, pb;
     for (const auto& p : points) p0.emplace_back(static_cast<float>(p.uv_px.x()), static_cast<float>(p.uv_px.y()));
     std::vector<std::uint8_t> status, statusBack;
     std::vector<float> err;
     const cv::Size win(config.klt_window_px, config.klt_window_px);
-    cv::calcOpticalFlowPyrLK(previous, img, p0, p1, status, err, win, config.klt_pyramid_levels);
+    cv::calcOpticalFlowPyrLK(previousPyramid, pyramid, p0, p1, status, err, win, config.klt_pyramid_levels);
     std::vector<std::uint8_t> ok(p0.size(), 0);
     for (std::size_t i = 0; i < p0.size(); ++i) {
       ok[i] = status[i] && inside(p1[i], img);
@@ -52,7 +65,7 @@ struct PointTracker::Impl {
     }
     if (config.max_backtrack_error_px > 0) {
       pb = p0;
-      cv::calcOpticalFlowPyrLK(img, previous, p1, pb, statusBack, err, win, config.klt_pyramid_levels,
+      cv::calcOpticalFlowPyrLK(pyramid, previousPyramid, p1, pb, statusBack, err, win, config.klt_pyramid_levels,
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01),
                                cv::OPTFLOW_USE_INITIAL_FLOW);
       for (std::size_t i = 0; i < p0.size(); ++i) {
@@ -73,6 +86,8 @@ struct PointTracker::Impl {
       ++points[i].track_count;
     }
     // Fundamental-matrix RANSAC on undistorted points on a virtual camera (VINS-Mono's rejectWithF).
+    const auto tRansac = Clock::now();
+    stats.time_flow_ms = msSince(tFlow);
     if (points.size() >= 8) {
       std::vector<cv::Point2f> a, b;
       const double f = config.ransac_focal_px;
@@ -91,11 +106,12 @@ struct PointTracker::Impl {
       }
     }
     stats.tracked = static_cast<int>(points.size());
+    stats.time_ransac_ms = msSince(tRansac);
   }
 
   void detect(const cv::Mat& img, TrackStats& stats) {
     const int want = config.max_points - static_cast<int>(points.size());
-    if (want <= 0) return;
+    if (want <= 0 || (want < config.min_missing_to_detect && !points.empty())) return;
     // Longest-tracked points first claim their neighbourhood (VINS-Mono's setMask).
     std::vector<std::size_t> order(points.size());
     std::iota(order.begin(), order.end(), 0);
@@ -144,7 +160,8 @@ PointTracker::~PointTracker() = default;
 
 TrackedFrame PointTracker::track(const GrayImageView& image, double t_s) {
   Impl& I = *impl_;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
+  const double cpu0 = threadCpuMs();
   if (image.width != I.camera.width_px || image.height != I.camera.height_px)
     throw std::invalid_argument("PointTracker: image is " + std::to_string(image.width) + "x" +
                                 std::to_string(image.height) + ", the camera " + std::to_string(I.camera.width_px) +
@@ -152,6 +169,7 @@ TrackedFrame PointTracker::track(const GrayImageView& image, double t_s) {
   const cv::Mat raw(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.data),
                     static_cast<std::size_t>(image.stride));
   cv::Mat img;
+  const auto tEq = Clock::now();
   if (I.clahe)
     I.clahe->apply(raw, img);
   else
@@ -159,12 +177,20 @@ TrackedFrame PointTracker::track(const GrayImageView& image, double t_s) {
   TrackedFrame out;
   out.t_s = t_s;
   const bool hadPoints = !I.points.empty();
-  I.trackInto(img, out.stats);
+  std::vector<cv::Mat> pyramid;
+  const cv::Size win(I.config.klt_window_px, I.config.klt_window_px);
+  cv::buildOpticalFlowPyramid(img, pyramid, win, I.config.klt_pyramid_levels, true);
+  out.stats.time_equalize_ms = msSince(tEq);  // with the pyramid
+  I.trackInto(img, pyramid, out.stats);
   out.stats.too_few_tracked = !hadPoints || out.stats.tracked < I.config.min_tracked;
+  const auto tDetect = Clock::now();
   I.detect(img, out.stats);
+  out.stats.time_detect_ms = msSince(tDetect);
   out.points = I.points;
   I.previous = img;
-  out.stats.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  I.previousPyramid = std::move(pyramid);
+  out.stats.time_ms = msSince(t0);
+  out.stats.cpu_ms = threadCpuMs() - cpu0;
   return out;
 }
 

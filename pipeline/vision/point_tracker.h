@@ -32,6 +32,9 @@ struct GrayImageView {
 struct PointTrackerConfig {
   int max_points = 150;              // VINS-Mono: 150
   double min_distance_px = 30.0;     // between detected corners (VINS-Mono: 30)
+  // Corners are detected when at least this many of max_points are missing (VINS-Mono detects on
+  // every image; the detector is the tracker's largest cost and a few missing points do not matter).
+  int min_missing_to_detect = 15;
   double quality_level = 0.01;       // of goodFeaturesToTrack, relative to the strongest corner
   int klt_window_px = 21;            // VINS-Mono: 21 x 21
   int klt_pyramid_levels = 3;
@@ -59,7 +62,9 @@ struct TrackStats {
   int lost_ransac = 0;        // rejected by the fundamental-matrix RANSAC
   int detected = 0;           // new corners
   bool too_few_tracked = false;
-  double time_ms = 0.0;
+  double time_ms = 0.0;      // the whole call (wall clock); its parts:
+  double time_equalize_ms = 0.0, time_flow_ms = 0.0, time_ransac_ms = 0.0, time_detect_ms = 0.0;
+  double cpu_ms = 0.0;       // CPU time of the calling thread (OpenCV set to one thread: all of it)
 };
 
 struct TrackedFrame {

@@ -1,11 +1,14 @@
 // VIO mode of the odometry stage (the paper's MetroVIO column): images tracked, LiDAR frames as
 // depth, the visual-inertial sliding window; the same outputs as LIO mode (frames.tum at the image
 // times) plus vio_diagnostics.json.
+#include <malloc.h>
+
 #include <cmath>
 #include <fstream>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/rig_imu_noise.h"
@@ -57,6 +60,7 @@ vision::PointTrackerConfig trackerConfig(const Config& c) {
   k.min_tracked = c.getInt("vio.min_tracked");
   k.ransac_threshold_px = c.getDouble("vio.ransac_threshold_px");
   k.max_backtrack_error_px = c.getDouble("vio.max_backtrack_error_px");
+  k.min_missing_to_detect = c.getInt("vio.min_missing_to_detect");
   k.equalize = c.getBool("vio.equalize");
   if (k.max_points <= 0) throw ConfigError("odometry.vio.max_points: must be > 0");
   if (!(k.min_distance_px > 0)) throw ConfigError("odometry.vio.min_distance_px: must be > 0");
@@ -78,6 +82,11 @@ double median(std::vector<double> v) {
 }  // namespace
 
 void runVisualInertialOdometry(StageContext& ctx) {
+  // Image-sized buffers (OpenCV's per-call temporaries: corner detection, pyramids, CLAHE) are above
+  // glibc's default mmap threshold, so every image would map fresh pages and fault them in; on
+  // this VM that cost 30 ms per 2 MB buffer (measured, docs/BENCHMARKS.md). Keep them on the heap.
+  mallopt(M_MMAP_THRESHOLD, 64 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
   const fs::path ingestDir = ctx.runDir() / "ingest";
   const Rig rig = readRigFile(ingestDir / "rig.yaml");
   const IngestReader in(ingestDir);
@@ -105,6 +114,7 @@ void runVisualInertialOdometry(StageContext& ctx) {
                              isometryOf(rig.lidar.T_imu_lidar));
   vio.initialize(start.state, start.sigmas);
   vision::PointTracker tracker(trackCfg, camera);
+  cv::setNumThreads(ctx.threads());  // OpenCV's own parallel loops keep to the stage's --threads
 
   const auto frames = in.lidarFrames();
   std::size_t nextFrame = 0, nextImu = 0;
@@ -241,12 +251,14 @@ void runVisualInertialOdometry(StageContext& ctx) {
   col("time_solve_ms", [](const D& x, std::size_t) { return x.time_solve_ms; });
   col("time_marginalize_ms", [](const D& x, std::size_t) { return x.time_marginalize_ms; });
   col("time_total_ms", [](const D& x, std::size_t) { return x.time_total_ms; });
+  col("cpu_total_ms", [](const D& x, std::size_t) { return x.cpu_total_ms; });
   writeJson(out / "vio_diagnostics.json", {{"frames", diag.size()}, {"columns", d}});
 
-  std::vector<double> total;
+  std::vector<double> total, cpu;
   std::size_t weak = 0, withDepth = 0;
   for (const auto& x : diag) {
     total.push_back(x.time_total_ms);
+    cpu.push_back(x.cpu_total_ms);
     weak += !x.visually_constrained;
     withDepth += x.features_lidar_depth > 0;
   }
@@ -254,6 +266,7 @@ void runVisualInertialOdometry(StageContext& ctx) {
   ctx.count("images_not_visually_constrained", static_cast<double>(weak));
   ctx.count("images_with_lidar_depth", static_cast<double>(withDepth));
   ctx.count("median_image_time_ms", median(total));
+  ctx.count("median_image_cpu_ms", median(cpu));
   if (undecodable > 0) ctx.count("images_skipped", static_cast<double>(undecodable));
   if (weak > 0)
     ctx.warn(std::to_string(weak) + " images had fewer than 10 usable features (the IMU carried them; see vio_diagnostics.json)");
