@@ -97,6 +97,8 @@ struct VioEstimator::Impl {
   vision::LidarDepthImage depthImage;
   std::vector<Eigen::Vector3f> lidarWorld;  // the latest de-skewed LiDAR frame, world frame
   double lidarTime = -std::numeric_limits<double>::infinity();
+  // Time spent de-skewing LiDAR frames since the last image: counted in the next image's times.
+  double pendingLidarMs = 0.0, pendingLidarCpuMs = 0.0;
   VioDiagnostics lastDiag;
 
   Impl(const VioConfig& c, const imu::ImuNoise& n, const imu::EarthModel& e, const vision::PinholeCamera& cam,
@@ -369,6 +371,8 @@ void VioEstimator::addLidarFrame(double t_start_s, double t_end_s, const std::ve
                                  const std::vector<float>& t_rel_s) {
   Impl& I = *impl_;
   if (!I.config.use_lidar_depth || points_lidar.empty()) return;
+  const auto t0 = Clock::now();
+  const double cpu0 = threadCpuMs();
   // The latest window state at or before the sweep's start (else the oldest).
   const VFrame* base = I.window.front().get();
   for (const auto& f : I.window)
@@ -383,6 +387,8 @@ void VioEstimator::addLidarFrame(double t_start_s, double t_end_s, const std::ve
   I.lidarWorld.resize(pts.size());
   for (std::size_t i = 0; i < pts.size(); ++i) I.lidarWorld[i] = T_world_lidar * pts[i];
   I.lidarTime = t_end_s;
+  I.pendingLidarMs += msSince(t0);
+  I.pendingLidarCpuMs += threadCpuMs() - cpu0;
 }
 
 std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vision::TrackedFrame& tf) {
@@ -449,8 +455,10 @@ std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vis
   f.diag.time_solve_ms = msSince(tSolve);
   I.repropagateIfNeeded();
   std::vector<VioOutput> out = I.marginalizeIfFull();
-  f.diag.time_total_ms = msSince(t0) + f.diag.time_track_ms;
-  f.diag.cpu_total_ms = threadCpuMs() - cpu0 + tf.stats.cpu_ms;
+  f.diag.time_depth_ms += I.pendingLidarMs;
+  f.diag.time_total_ms = msSince(t0) + f.diag.time_track_ms + I.pendingLidarMs;
+  f.diag.cpu_total_ms = threadCpuMs() - cpu0 + tf.stats.cpu_ms + I.pendingLidarCpuMs;
+  I.pendingLidarMs = I.pendingLidarCpuMs = 0.0;
   I.lastDiag = f.diag;
   return out;
 }

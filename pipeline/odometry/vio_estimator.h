@@ -63,7 +63,8 @@ struct VioDiagnostics {
   int iterations = 0;
   bool visually_constrained = false;  // at least `min` features in the solve
   // Wall-clock times of the steps, and the CPU time of the whole image (tracking included) on the
-  // calling thread: on a shared machine the wall clock also counts other processes' time.
+  // calling thread: on a shared machine the wall clock also counts other processes' time. The
+  // de-skew of the LiDAR frames since the previous image counts in time_depth_ms and the totals.
   double time_track_ms = 0, time_depth_ms = 0, time_solve_ms = 0, time_marginalize_ms = 0, time_total_ms = 0;
   double cpu_total_ms = 0;
 };
