@@ -93,6 +93,8 @@ odometry:
     min_distance_px: 30.0
     # Detect new corners only when at least this many of max_points are missing.
     min_missing_to_detect: 15
+    # Lucas-Kanade window, px (VINS-Mono: 21; 15 measured as accurate and 2 ms cheaper), on 3 pyramid levels.
+    klt_window_px: 15
     min_tracked: 20
     ransac_threshold_px: 1.0
     max_backtrack_error_px: 0.5
@@ -102,7 +104,7 @@ odometry:
     window_frames: 10
     pixel_sigma_px: 1.5
     cauchy_whitened: 1.0
-    max_iterations: 6
+    max_iterations: 4
     # A feature whose reprojection error exceeds this after a solve is removed (px).
     outlier_px: 3.0
     # Parallax (deg) needed to triangulate a feature that has no LiDAR depth.

@@ -431,8 +431,10 @@ std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vis
   f.diag.time_track_ms = tf.stats.time_ms;
 
   const auto tDepth = Clock::now();
+  const double cpuDepth = threadCpuMs();
   const std::vector<double> depth = I.associateDepth(f, tf);
   f.diag.time_depth_ms = msSince(tDepth);
+  f.diag.cpu_depth_ms = threadCpuMs() - cpuDepth + I.pendingLidarCpuMs;
   for (std::size_t i = 0; i < tf.points.size(); ++i) {
     const auto& p = tf.points[i];
     const bool hasDepth = depth[i] == depth[i];
@@ -451,8 +453,11 @@ std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vis
   // Features no longer tracked keep their observations until their anchor leaves the window.
 
   const auto tSolve = Clock::now();
+  const double cpuSolve = threadCpuMs();
   if (I.window.size() > 1) I.solve(f);
   f.diag.time_solve_ms = msSince(tSolve);
+  f.diag.cpu_solve_ms = threadCpuMs() - cpuSolve;
+  f.diag.cpu_track_ms = tf.stats.cpu_ms;
   I.repropagateIfNeeded();
   std::vector<VioOutput> out = I.marginalizeIfFull();
   f.diag.time_depth_ms += I.pendingLidarMs;

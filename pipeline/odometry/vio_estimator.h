@@ -43,7 +43,7 @@ struct VioConfig {
   double min_triangulation_deg = 1.0;   // parallax for a feature without LiDAR depth
   double min_depth_m = 0.5, max_depth_m = 80.0;
   double outlier_px = 3.0;              // reprojection error that removes a feature after a solve
-  int max_iterations = 6;
+  int max_iterations = 4;
   double lidar_max_age_s = 0.25;        // a LiDAR frame older than this gives no depth
   double deskew_step_s = 0.001;
   vision::LidarDepthConfig depth;
@@ -66,7 +66,7 @@ struct VioDiagnostics {
   // calling thread: on a shared machine the wall clock also counts other processes' time. The
   // de-skew of the LiDAR frames since the previous image counts in time_depth_ms and the totals.
   double time_track_ms = 0, time_depth_ms = 0, time_solve_ms = 0, time_marginalize_ms = 0, time_total_ms = 0;
-  double cpu_total_ms = 0;
+  double cpu_track_ms = 0, cpu_depth_ms = 0, cpu_solve_ms = 0, cpu_total_ms = 0;
 };
 
 struct VioOutput {

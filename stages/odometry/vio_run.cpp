@@ -61,6 +61,8 @@ vision::PointTrackerConfig trackerConfig(const Config& c) {
   k.ransac_threshold_px = c.getDouble("vio.ransac_threshold_px");
   k.max_backtrack_error_px = c.getDouble("vio.max_backtrack_error_px");
   k.min_missing_to_detect = c.getInt("vio.min_missing_to_detect");
+  k.klt_window_px = c.getInt("vio.klt_window_px");
+  if (k.klt_window_px < 5) throw ConfigError("odometry.vio.klt_window_px: must be >= 5");
   k.equalize = c.getBool("vio.equalize");
   if (k.max_points <= 0) throw ConfigError("odometry.vio.max_points: must be > 0");
   if (!(k.min_distance_px > 0)) throw ConfigError("odometry.vio.min_distance_px: must be > 0");
@@ -251,6 +253,9 @@ void runVisualInertialOdometry(StageContext& ctx) {
   col("time_solve_ms", [](const D& x, std::size_t) { return x.time_solve_ms; });
   col("time_marginalize_ms", [](const D& x, std::size_t) { return x.time_marginalize_ms; });
   col("time_total_ms", [](const D& x, std::size_t) { return x.time_total_ms; });
+  col("cpu_track_ms", [](const D& x, std::size_t) { return x.cpu_track_ms; });
+  col("cpu_depth_ms", [](const D& x, std::size_t) { return x.cpu_depth_ms; });
+  col("cpu_solve_ms", [](const D& x, std::size_t) { return x.cpu_solve_ms; });
   col("cpu_total_ms", [](const D& x, std::size_t) { return x.cpu_total_ms; });
   writeJson(out / "vio_diagnostics.json", {{"frames", diag.size()}, {"columns", d}});
 

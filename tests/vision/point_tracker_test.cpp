@@ -75,37 +75,43 @@ TEST(PointTracker, FollowsATranslationAndKeepsIds) {
 
 TEST(PointTracker, RansacRemovesAPatchMovingAgainstTheEpipolarGeometry) {
   PointTrackerConfig cfg = testConfig();
-  cfg.max_points = 300;
-  cfg.min_distance_px = 15;
+  cfg.max_points = 500;
+  cfg.min_distance_px = 10;
+  cfg.max_backtrack_error_px = 0;  // this test is about the RANSAC alone
   PointTracker tracker(cfg, testCamera());
   const cv::Mat base = texture(2);
   const TrackedFrame f0 = tracker.track(view(base), 0.0);
-  // Forward motion towards a fronto-parallel wall: a zoom about the principal point (every point
-  // moves along its epipolar line, radially). A patch straight above the centre moves sideways,
-  // across its epipolar lines.
-  cv::Mat zoom;
-  const cv::Mat M = cv::getRotationMatrix2D(cv::Point2f(319.5f, 239.5f), 0.0, 1.03);
-  cv::warpAffine(base, zoom, M, base.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-  const cv::Rect patch(260, 40, 120, 100);
-  const cv::Mat moved = shifted(zoom, 6.0, 0.0);
-  moved(patch).copyTo(zoom(patch));
-  const TrackedFrame f1 = tracker.track(view(zoom), 0.05);
+  // Forward motion towards two walls: the left half of the image at one depth (zoom 1.03 about
+  // the principal point), the right half nearer (zoom 1.06). Every point moves along its
+  // epipolar line, radially (two planes: the epipole is fixed, no planar degeneracy). A patch in
+  // the upper left moves 6 px across its epipolar lines.
+  const cv::Point2f c(319.5f, 239.5f);
+  cv::Mat img, nearer;
+  cv::warpAffine(base, img, cv::getRotationMatrix2D(c, 0.0, 1.03), base.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  cv::warpAffine(base, nearer, cv::getRotationMatrix2D(c, 0.0, 1.06), base.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  nearer.colRange(320, 640).copyTo(img.colRange(320, 640));
+  const cv::Rect patch(170, 30, 140, 130);
+  const Eigen::Vector2d radial = (Eigen::Vector2d(240, 95) - Eigen::Vector2d(c.x, c.y)).normalized();
+  const Eigen::Vector2d across = 6.0 * Eigen::Vector2d(-radial.y(), radial.x());
+  shifted(img, across.x(), across.y())(patch).copyTo(img(patch));
+  const TrackedFrame f1 = tracker.track(view(img), 0.05);
   std::map<std::uint64_t, bool> survived;
   for (const auto& p : f1.points) survived[p.id] = true;
   int inPatch = 0, inPatchKept = 0, outside = 0, outsideKept = 0;
   const cv::Rect inner(patch.x + 15, patch.y + 15, patch.width - 30, patch.height - 30);
+  const cv::Rect nearPatch(patch.x - 25, patch.y - 25, patch.width + 50, patch.height + 50);
   for (const auto& p : f0.points) {
-    const cv::Point c(static_cast<int>(p.uv_px.x()), static_cast<int>(p.uv_px.y()));
+    const cv::Point q(static_cast<int>(p.uv_px.x()), static_cast<int>(p.uv_px.y()));
     const bool kept = survived.count(p.id) > 0;
-    if (inner.contains(c)) {
+    if (inner.contains(q)) {
       ++inPatch, inPatchKept += kept;
-    } else if (!(patch.x - 25 < c.x && c.x < patch.x + patch.width + 25 && c.y < patch.y + patch.height + 25)) {
+    } else if (!nearPatch.contains(q) && std::abs(q.x - 320) > 25 && q.x > 30 && q.x < 610 && q.y > 30 && q.y < 450) {
       ++outside, outsideKept += kept;
     }
   }
-  ASSERT_GE(inPatch, 5);
+  ASSERT_GE(inPatch, 8);
   ASSERT_GE(outside, 100);
-  EXPECT_GT(f1.stats.lost_ransac + f1.stats.lost_backtrack, 0);
+  EXPECT_GT(f1.stats.lost_ransac, 0);
   EXPECT_LE(inPatchKept, 0.2 * inPatch) << inPatchKept << " of " << inPatch;
   EXPECT_GE(outsideKept, 0.8 * outside) << outsideKept << " of " << outside;
 }
