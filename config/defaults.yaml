@@ -93,7 +93,7 @@ odometry:
     min_distance_px: 30.0
     # Detect new corners only when at least this many of max_points are missing.
     min_missing_to_detect: 15
-    # Lucas-Kanade window, px (VINS-Mono: 21; 15 measured as accurate and 2 ms cheaper), on 3 pyramid levels.
+    # Lucas-Kanade window, px (VINS-Mono: 21; 15 is 2-4 ms cheaper, 21 more accurate: docs/ODOMETRY.md), on 3 pyramid levels.
     klt_window_px: 15
     min_tracked: 20
     ransac_threshold_px: 1.0

@@ -36,7 +36,7 @@ struct PointTrackerConfig {
   // every image; the detector is the tracker's largest cost and a few missing points do not matter).
   int min_missing_to_detect = 15;
   double quality_level = 0.01;       // of goodFeaturesToTrack, relative to the strongest corner
-  int klt_window_px = 15;            // VINS-Mono: 21 x 21; 15 as accurate here and cheaper
+  int klt_window_px = 15;            // VINS-Mono: 21 x 21 (more accurate, slower: docs/ODOMETRY.md)
   int klt_pyramid_levels = 3;
   double max_backtrack_error_px = 0.5;
   double ransac_threshold_px = 1.0;  // VINS-Mono: F_THRESHOLD 1.0

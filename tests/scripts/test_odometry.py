@@ -1,7 +1,7 @@
-"""metroloc-odometry (LIO) on short simulated runs: accuracy against the truth on several seeds,
-the outputs and their schemas, and the errors. The runs are a shortened, lighter demo (the same
+"""metroloc-odometry (LIO and VIO) on short simulated runs: accuracy against the truth, the
+outputs and their schemas, and the errors. The runs are a shortened, lighter demo (the same
 noise, scene and motion model; fewer LiDAR points), so the accuracy bound is the exp1 target's
-drift rate (0.30 m over 420 m) applied to the run's length, not a looser number."""
+drift rate (LIO 0.30 m, VIO 1.0 m over 420 m) applied to the run's length, not a looser number."""
 import json
 import unittest
 
@@ -17,6 +17,8 @@ SHORT = ["--set", "duration_scale=0.6", "--set", "lidar.points_per_frame=20000",
          "--quiet", "--threads", "2"]
 SEEDS = (201, 202, 203)
 TARGET_DRIFT = 0.30 / 420.0  # issue 5: LIO ATE on exp1-crossover-station, per metre of line
+VIO_TARGET_DRIFT = 1.0 / 420.0  # issue 8: VIO ATE on exp1-crossover-station, per metre of line
+VIO_SEED = 211
 
 
 def validator(name):
@@ -70,6 +72,48 @@ class Odometry(TmpCase):
                 tum = [l for l in (run / "odometry" / "frames.tum").read_text().splitlines() if not l.startswith("#")]
                 self.assertEqual(len(tum), n)
         print("\nLIO ATE (SE(3)) per seed: " + ", ".join(f"{s}: {a:.3f} m (bound {b:.3f})" for s, a, b in results))
+
+    def test_vio_accuracy_and_outputs(self):
+        """VIO mode on one short demo run with its camera (640 x 360): every image a state, the
+        LIO mode's outputs plus vio_diagnostics.json, and the accuracy bound."""
+        run = self.tmp / "vio"
+        sim = [SIM, "--scenario", "demo", "--seed", str(VIO_SEED), "--run", run,
+               "--set", "duration_scale=0.6", "--set", "lidar.points_per_frame=20000", "--quiet", "--threads", "2"]
+        for cmd in (sim,
+                    [INGEST, "--run", run, "--quiet", "--threads", "2"],
+                    [ODOMETRY, "--run", run, "--quiet", "--threads", "1", "--set", "odometry.mode=vio"],
+                    [EVALUATE, "--run", run, "--quiet", "--threads", "2"]):
+            r = self.run_cmd(cmd)
+            self.assertEqual(r.returncode, 0, f"{cmd[0].name}: {r.stderr}")
+        rep = json.loads((run / "evaluate" / "report.json").read_text())
+        frames = rep["trajectories"]["odometry_frames"]
+        ate = frames["against_truth"]["se3_aligned"]["ape"]["rmse"]
+        length = frames["path_length_m"]
+        bound = VIO_TARGET_DRIFT * length
+        print(f"\nVIO ATE (SE(3)) seed {VIO_SEED}: {ate:.3f} m over {length:.0f} m (bound {bound:.3f})")
+        self.assertLess(ate, bound)
+        vio = json.loads((run / "odometry" / "vio_diagnostics.json").read_text())
+        validator("odometry_vio_diagnostics.schema.json").validate(vio)
+        n = vio["frames"]
+        cols = vio["columns"]
+        self.assertTrue(all(len(v) == n for v in cols.values()))
+        images = json.loads((run / "ingest" / "manifest.json").read_text())["counts"]["camera_images"]
+        self.assertGreaterEqual(n, images - 2)
+        tum = [l for l in (run / "odometry" / "frames.tum").read_text().splitlines() if not l.startswith("#")]
+        self.assertEqual(len(tum), n)
+        # Visual constraints almost everywhere, and LiDAR depth for many of the features.
+        self.assertGreaterEqual(sum(cols["visually_constrained"]) / n, 0.95)
+        self.assertGreater(sorted(cols["features_lidar_depth"])[n // 2], 20)
+        # The LIO mode's files are there and valid (no LiDAR frames in them).
+        validator("odometry_diagnostics.schema.json").validate(json.loads((run / "odometry" / "diagnostics.json").read_text()))
+        validator("odometry_georef.schema.json").validate(json.loads((run / "odometry" / "georef.json").read_text()))
+        for f in ("trajectory.tum", "rail_points.bin", "features.bin"):
+            self.assertTrue((run / "odometry" / f).exists(), f)
+        # A bad VIO key is a usage error naming it.
+        r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--set", "odometry.mode=vio",
+                          "--set", "odometry.vio.pixel_sigma_px=0"])
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("odometry.vio.pixel_sigma_px", r.stderr)
 
     def test_errors(self):
         run = self.tmp / "empty"
