@@ -7,11 +7,12 @@
 //   3. outliers are removed by RANSAC on the fundamental matrix between the undistorted points
 //      (as VINS, on a virtual camera of focal `ransac_focal_px`, threshold `ransac_threshold_px`);
 //   4. new corners (Shi-Tomasi "good features to track") fill the image up to `max_points`, at least
-//      `min_distance_px` from every tracked point, each with a new id.
+//      `min_distance_px` from every tracked point, each with a new id, whenever at least
+//      `min_missing_to_detect` points are missing (or none is left).
 // Every point carries its id across frames and the number of frames it has been tracked. When
-// fewer than `min_tracked` points survive tracking, the frame is reported (`too_few_tracked`):
-// the estimator must not trust it. New corners are detected on every frame, so tracking resumes
-// as soon as the image has texture again.
+// fewer than `min_tracked` points survive tracking, the frame is reported (`too_few_tracked`);
+// since an image short of points always gets new corners, tracking resumes as soon as the image
+// has texture again.
 #include <cstdint>
 #include <memory>
 #include <vector>
