@@ -114,6 +114,9 @@ odometry:
     # depth_min_points, plane rms at most depth_max_plane_rms_m; its prior sigma is
     # lidar_depth_sigma_m + lidar_depth_sigma_rel x depth.
     use_lidar_depth: true
+    # Every n-th LiDAR point is de-skewed and projected (1: all; the 0.16 deg raster is denser than
+    # the camera's pixels).
+    lidar_point_stride: 1
     depth_search_radius_px: 4.0
     depth_min_points: 4
     depth_max_plane_rms_m: 0.03

@@ -381,8 +381,16 @@ void VioEstimator::addLidarFrame(double t_start_s, double t_end_s, const std::ve
   std::unique_ptr<imu::ImuPropagator> prop;
   Eigen::Vector3d g;
   I.propagate(*base, t_end_s, prop, g);
-  std::vector<Eigen::Vector3f> pts = points_lidar;
-  lidar::deskewPoints(*prop, I.T_imu_lidar, t_start_s, t_end_s, t_rel_s, pts, {I.config.deskew_step_s});
+  const std::size_t stride = static_cast<std::size_t>(std::max(1, I.config.lidar_point_stride));
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<float> trel;
+  pts.reserve(points_lidar.size() / stride + 1);
+  trel.reserve(points_lidar.size() / stride + 1);
+  for (std::size_t i = 0; i < points_lidar.size(); i += stride) {
+    pts.push_back(points_lidar[i]);
+    trel.push_back(t_rel_s[i]);
+  }
+  lidar::deskewPoints(*prop, I.T_imu_lidar, t_start_s, t_end_s, trel, pts, {I.config.deskew_step_s});
   const Eigen::Isometry3f T_world_lidar = (prop->stateAt(t_end_s).T_world_imu() * I.T_imu_lidar).cast<float>();
   I.lidarWorld.resize(pts.size());
   for (std::size_t i = 0; i < pts.size(); ++i) I.lidarWorld[i] = T_world_lidar * pts[i];

@@ -45,6 +45,7 @@ struct VioConfig {
   double outlier_px = 3.0;              // reprojection error that removes a feature after a solve
   int max_iterations = 4;
   double lidar_max_age_s = 0.25;        // a LiDAR frame older than this gives no depth
+  int lidar_point_stride = 1;           // every n-th LiDAR point is de-skewed and projected for depth
   double deskew_step_s = 0.001;
   vision::LidarDepthConfig depth;
 };

@@ -41,6 +41,8 @@ odometry::VioConfig vioConfig(const Config& c) {
   k.depth.search_radius_px = c.getDouble("vio.depth_search_radius_px");
   k.depth.min_points = c.getInt("vio.depth_min_points");
   k.depth.max_plane_rms_m = c.getDouble("vio.depth_max_plane_rms_m");
+  k.lidar_point_stride = c.getInt("vio.lidar_point_stride");
+  if (k.lidar_point_stride < 1) throw ConfigError("odometry.vio.lidar_point_stride: must be >= 1");
   auto positive = [](double v, const char* key) {
     if (!(v > 0)) throw ConfigError(std::string("odometry.vio.") + key + ": must be > 0");
   };
