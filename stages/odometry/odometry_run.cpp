@@ -16,6 +16,7 @@
 #include "odometry/imu_rate_trajectory.h"
 #include "odometry/lio_estimator.h"
 #include "odometry/start_alignment.h"
+#include "stagekit/json_io.h"
 #include "stagekit/errors.h"
 
 namespace fs = std::filesystem;
@@ -168,17 +169,12 @@ class OutputWriter {
     col("time_total_ms", [&](std::size_t i) { return diag_[i].time_total_ms; });
     col("map_plane_voxels", [&](std::size_t i) { return diag_[i].map_plane_voxels; });
     nlohmann::json doc = {{"frames", diag_.size()}, {"columns", d}};
-    writeJson(out_ / "diagnostics.json", doc);
+    writeJsonFile(out_ / "diagnostics.json", doc);
   }
 
   const std::vector<odometry::LioDiagnostics>& diagnostics() const { return diag_; }
 
  private:
-  static void writeJson(const fs::path& p, const nlohmann::json& j) {
-    std::ofstream f(p);
-    f << j.dump(1) << "\n";
-    if (!f) throw std::runtime_error(p.string() + ": write failed");
-  }
   fs::path out_;
   RailPointsWriter rails_;
   std::optional<FeatureFileWriter> features_;
@@ -247,9 +243,7 @@ void writeGeorefJson(const fs::path& file, const odometry::StartAlignment& start
                       {"heading_sigma_deg", start.heading_sigma_deg},
                       {"rest_fixes", start.rest_fixes},
                       {"heading_fixes", start.heading_fixes}};
-  std::ofstream f(file);
-  f << g.dump(1) << "\n";
-  if (!f) throw std::runtime_error(file.string() + ": write failed");
+  writeJsonFile(file, g);
 }
 
 void runLidarInertialOdometry(StageContext& ctx) {

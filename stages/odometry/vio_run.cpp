@@ -18,6 +18,7 @@
 #include "odometry/imu_rate_trajectory.h"
 #include "odometry/vio_estimator.h"
 #include "odometry_run.h"
+#include "stagekit/json_io.h"
 #include "stagekit/errors.h"
 #include "vision/point_tracker.h"
 
@@ -69,12 +70,6 @@ vision::PointTrackerConfig trackerConfig(const Config& c) {
   if (k.max_points <= 0) throw ConfigError("odometry.vio.max_points: must be > 0");
   if (!(k.min_distance_px > 0)) throw ConfigError("odometry.vio.min_distance_px: must be > 0");
   return k;
-}
-
-void writeJson(const fs::path& p, const nlohmann::json& j) {
-  std::ofstream f(p);
-  f << j.dump(1) << "\n";
-  if (!f) throw std::runtime_error(p.string() + ": write failed");
 }
 
 double median(std::vector<double> v) {
@@ -222,7 +217,7 @@ void runVisualInertialOdometry(StageContext& ctx) {
                           "rail_right_length_m", "rotation_information", "t_s", "time_deskew_ms", "time_features_ms",
                           "time_match_ms", "time_solve_ms", "time_total_ms", "weakest_direction_world"})
       cols[k] = nlohmann::json::array();
-    writeJson(out / "diagnostics.json", {{"frames", 0}, {"columns", cols}});
+    writeJsonFile(out / "diagnostics.json", {{"frames", 0}, {"columns", cols}});
   }
   nlohmann::json d;
   auto col = [&](const char* name, auto get) {
@@ -259,7 +254,7 @@ void runVisualInertialOdometry(StageContext& ctx) {
   col("cpu_depth_ms", [](const D& x, std::size_t) { return x.cpu_depth_ms; });
   col("cpu_solve_ms", [](const D& x, std::size_t) { return x.cpu_solve_ms; });
   col("cpu_total_ms", [](const D& x, std::size_t) { return x.cpu_total_ms; });
-  writeJson(out / "vio_diagnostics.json", {{"frames", diag.size()}, {"columns", d}});
+  writeJsonFile(out / "vio_diagnostics.json", {{"frames", diag.size()}, {"columns", d}});
 
   std::vector<double> total, cpu;
   std::size_t weak = 0, withDepth = 0;
