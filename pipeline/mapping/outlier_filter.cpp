@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <vector>
 #include <stdexcept>
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
-#include <tbb/parallel_sort.h>
 
 #include "mapping/huge_page_array.h"
 
@@ -15,11 +16,15 @@ namespace metroloc::mapping {
 
 namespace {
 
+template <class T>
+using BigVector = std::vector<T, HugePageAllocator<T>>;
+
+constexpr std::uint64_t kFieldMask = (std::uint64_t(1) << kVoxelKeyBits) - 1;
+
 std::uint64_t cellKey(std::int64_t x, std::int64_t y, std::int64_t z) {
   constexpr std::int64_t b = kVoxelKeyBias;
-  constexpr std::uint64_t m = (std::uint64_t(1) << kVoxelKeyBits) - 1;
-  return ((std::uint64_t(x + b) & m) << (2 * kVoxelKeyBits)) | ((std::uint64_t(y + b) & m) << kVoxelKeyBits) |
-         (std::uint64_t(z + b) & m);
+  return ((std::uint64_t(x + b) & kFieldMask) << (2 * kVoxelKeyBits)) | ((std::uint64_t(y + b) & kFieldMask) << kVoxelKeyBits) |
+         (std::uint64_t(z + b) & kFieldMask);
 }
 
 struct Keyed {
@@ -41,37 +46,160 @@ class CellIndex {
   CellIndex(const MapVoxels& v, double cell) {
     const double inv = 1.0 / cell;
     const std::size_t n = v.size();
+    // Cells and float positions relative to the first voxel (floats near 0 keep 0.01 mm; the
+    // 21-bit cell fields span +-2^20 cells from it, +-52 km at a 0.1 m radius).
+    const Eigen::Vector3d ref = v[0].p;
     HugePageArray<Keyed> keyed(n);
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
-      keyed[i] = Keyed{cellKey(std::int64_t(std::floor(v[i].p.x() * inv)), std::int64_t(std::floor(v[i].p.y() * inv)),
-                               std::int64_t(std::floor(v[i].p.z() * inv))),
-                       static_cast<std::uint32_t>(i)};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        const Eigen::Vector3d p = (v[i].p - ref) * inv;
+        keyed[i] = Keyed{cellKey(std::int64_t(std::floor(p.x())), std::int64_t(std::floor(p.y())), std::int64_t(std::floor(p.z()))),
+                         static_cast<std::uint32_t>(i)};
+      }
     });
-    tbb::parallel_sort(keyed.begin(), keyed.end());
+    sortByCell(keyed);
     order.resize(n);
     x.resize(n), y.resize(n), z.resize(n);
-    const Eigen::Vector3d ref = v[0].p;  // floats near 0 keep 0.01 mm
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
-      order[i] = keyed[i].second;
-      const Eigen::Vector3d p = v[keyed[i].second].p - ref;
-      x[i] = float(p.x()), y[i] = float(p.y()), z[i] = float(p.z());
-    });
-    constexpr std::uint64_t m = (std::uint64_t(1) << kVoxelKeyBits) - 1;
+    max_abs = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, n), 0.0f,
+        [&](const tbb::blocked_range<std::size_t>& r, float e) {
+          for (std::size_t i = r.begin(); i < r.end(); ++i) {
+            order[i] = keyed[i].second;
+            const Eigen::Vector3d p = v[keyed[i].second].p - ref;
+            x[i] = float(p.x()), y[i] = float(p.y()), z[i] = float(p.z());
+            e = std::max({e, std::abs(x[i]), std::abs(y[i]), std::abs(z[i])});
+          }
+          return e;
+        },
+        [](float a, float b) { return std::max(a, b); });
+    cells.reserve(n);  // address space: only the pages written are used
     for (std::size_t i = 0; i < n;) {
       std::size_t j = i;
       while (j < n && keyed[j].first == keyed[i].first) ++j;
       const std::uint64_t k = keyed[i].first;
-      cells.push_back({k, std::int32_t(std::int64_t((k >> (2 * kVoxelKeyBits)) & m) - kVoxelKeyBias),
-                       std::int32_t(std::int64_t((k >> kVoxelKeyBits) & m) - kVoxelKeyBias),
-                       std::int32_t(std::int64_t(k & m) - kVoxelKeyBias), std::uint32_t(i), std::uint32_t(j)});
+      cells.push_back({k, std::int32_t(std::int64_t((k >> (2 * kVoxelKeyBits)) & kFieldMask) - kVoxelKeyBias),
+                       std::int32_t(std::int64_t((k >> kVoxelKeyBits) & kFieldMask) - kVoxelKeyBias),
+                       std::int32_t(std::int64_t(k & kFieldMask) - kVoxelKeyBias), std::uint32_t(i), std::uint32_t(j)});
       i = j;
     }
   }
 
-  std::vector<std::uint32_t> order;  // sorted position -> voxel index
-  std::vector<float> x, y, z;        // sorted order
-  std::vector<Cell> cells;
+  BigVector<std::uint32_t> order;  // sorted position -> voxel index
+  BigVector<float> x, y, z;        // sorted order
+  BigVector<Cell> cells;
+  float max_abs = 0.0f;            // largest |coordinate| of x, y, z
 
+ private:
+  // By (key, index): a counting sort by the cell's x (a tile is a few thousand cells long; the
+  // field has 21 bits), then each slab of one x sorted on its own (a few thousand voxels, in
+  // cache, in parallel).
+  static void sortByCell(HugePageArray<Keyed>& keyed) {
+    const std::size_t n = keyed.size();
+    const int shift = 2 * kVoxelKeyBits;
+    std::uint64_t lo = ~std::uint64_t(0), hi = 0;
+    for (const Keyed& k : keyed) lo = std::min(lo, k.first >> shift), hi = std::max(hi, k.first >> shift);
+    std::vector<std::size_t> start(hi - lo + 2, 0);
+    for (const Keyed& k : keyed) ++start[(k.first >> shift) - lo + 1];
+    for (std::size_t s = 1; s < start.size(); ++s) start[s] += start[s - 1];
+    HugePageArray<Keyed> out(n);
+    {
+      std::vector<std::size_t> at(start.begin(), start.end() - 1);
+      for (const Keyed& k : keyed) out[at[(k.first >> shift) - lo]++] = k;
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, start.size() - 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t s = r.begin(); s < r.end(); ++s) std::sort(out.begin() + start[s], out.begin() + start[s + 1]);
+    });
+    keyed = std::move(out);
+  }
+};
+
+// Squared distances from (px, py, pz) to n positions into out, and how many are at or below each
+// of kLimits limits (one loop the compiler vectorizes: AVX2 where the CPU has it, the same IEEE
+// single-precision operations, no FMA, so the same distances as the SSE2 version).
+constexpr int kLimits = 9;
+__attribute__((target_clones("avx2", "default"))) void squaredDistances(const float* __restrict cx, const float* __restrict cy,
+                                                                        const float* __restrict cz, std::size_t n, float px, float py,
+                                                                        float pz, const float* __restrict limits, float* __restrict out,
+                                                                        std::uint32_t* __restrict count) {
+  const float l0 = limits[0], l1 = limits[1], l2 = limits[2], l3 = limits[3], l4 = limits[4], l5 = limits[5], l6 = limits[6],
+              l7 = limits[7], l8 = limits[8];
+  std::uint32_t c0 = 0, c1 = 0, c2 = 0, c3 = 0, c4 = 0, c5 = 0, c6 = 0, c7 = 0, c8 = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const float ex = cx[j] - px, ey = cy[j] - py, ez = cz[j] - pz;
+    const float dd = ex * ex + ey * ey + ez * ez;
+    out[j] = dd;
+    c0 += dd <= l0, c1 += dd <= l1, c2 += dd <= l2, c3 += dd <= l3, c4 += dd <= l4;
+    c5 += dd <= l5, c6 += dd <= l6, c7 += dd <= l7, c8 += dd <= l8;
+  }
+  count[0] = c0, count[1] = c1, count[2] = c2, count[3] = c3, count[4] = c4;
+  count[5] = c5, count[6] = c6, count[7] = c7, count[8] = c8;
+}
+
+// The k smallest of some squared distances below a limit, the voxel's own zero excluded once.
+class Nearest {
+ public:
+  Nearest(int k, float limit) : k_(k), limit_(limit) {}
+  void scan(const float* d, std::size_t n) {
+    std::size_t j = 0;
+    // Blocks of 16 with none at or below the limit are skipped in one vectorized test.
+    for (; j + 16 <= n; j += 16) {
+      int below = 0;
+      for (int t = 0; t < 16; ++t) below += d[j + t] <= limit_ ? 1 : 0;
+      if (below == 0) continue;
+      for (int t = 0; t < 16; ++t) take(d[j + t]);
+    }
+    for (; j < n; ++j) take(d[j]);
+  }
+  int found() const { return found_; }
+  const float& operator[](int i) const { return best_[i]; }
+
+ private:
+  void take(float d) {
+    if (d > limit_) return;
+    if (d == 0.0f && !self_) {
+      self_ = true;
+      return;
+    }
+    int i;
+    if (found_ < k_) {
+      i = found_++;
+    } else {
+      if (d >= best_[k_ - 1]) return;
+      i = k_ - 1;
+    }
+    while (i > 0 && best_[i - 1] > d) best_[i] = best_[i - 1], --i;
+    best_[i] = d;
+    if (found_ == k_) limit_ = best_[k_ - 1];
+  }
+  int k_;
+  float limit_;
+  int found_ = 0;
+  bool self_ = false;
+  float best_[64];
+};
+
+// The mean of k distances from squared ones: n given, k - n of them `pad`. Each square root is
+// rounded to float (sqrtf is correctly rounded) and floats are summed exactly in a double
+// (a few dozen, all between 1e-7 and the radius), so the mean does not depend on their order.
+float meanDistance(const float* d2, int n, int k, double pad) {
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i) sum += double(std::sqrt(d2[i]));
+  return static_cast<float>((sum + (k - n) * pad) / k);
+}
+
+// Candidate positions gathered into one contiguous block (one vectorized loop a voxel).
+struct Block {
+  std::vector<float> x, y, z;
+  std::size_t n = 0;
+  void clear() { n = 0; }
+  void append(const CellIndex& index, std::uint32_t from, std::uint32_t to) {
+    const std::size_t len = to - from;
+    if (x.size() < n + len) x.resize(2 * (n + len)), y.resize(2 * (n + len)), z.resize(2 * (n + len));
+    std::copy(index.x.begin() + from, index.x.begin() + to, x.begin() + n);
+    std::copy(index.y.begin() + from, index.y.begin() + to, y.begin() + n);
+    std::copy(index.z.begin() + from, index.z.begin() + to, z.begin() + n);
+    n += len;
+  }
 };
 
 }  // namespace
@@ -85,113 +213,128 @@ OutlierFilterResult filterOutliers(MapVoxels& voxels, const OutlierFilterConfig&
   r.input = voxels.size();
   if (voxels.empty() || (config.radius_min_neighbors == 0 && config.statistical_k == 0)) return r;
 
-  const CellIndex index(voxels, config.radius_m);
+  // Cells of half the radius. A voxel's 3 x 3 x 3 block of cells holds every voxel within h of
+  // it (the near block), its 5 x 5 x 5 block every voxel within the radius (the full block, as
+  // exact as a search of the whole tile). The near pass decides a voxel when its k nearest are
+  // all within h (they are then its k nearest in the tile) and it has radius_min_neighbors
+  // within the radius among the near candidates (a lower bound of its count): on a surface
+  // scanned at about the leaf, nearly every voxel, with a tenth of the full block's candidates.
+  const double h = 0.5 * config.radius_m;
+  const CellIndex index(voxels, h);
   const std::size_t n = voxels.size();
   const float r2 = static_cast<float>(config.radius_m * config.radius_m);
+  // The float positions are rounded (at most 2^-24 of max_abs an axis) and so are their squared
+  // distances: a voxel outside the near block is more than h away exactly and more than h_safe
+  // in floats.
+  const double h_safe = h - 1e-6 * (double(index.max_abs) + h);
+  const float near2 = h_safe > 0 ? static_cast<float>(h_safe * h_safe) : 0.0f;
   const int k = config.statistical_k;
-  std::vector<std::uint8_t> radius_out(n, 0);  // by sorted position
-  std::vector<float> mean_knn(n, 0.0f);
-  // Cells in key order (x, then y, then z): the three cells (x+dx, y+dy, z-1..z+1) of a column are
-  // neighbours in that order, and as the cells advance each column's first key only grows, so nine
-  // cursors walk forward through the cells and every column's voxels are one contiguous range.
+  const int min_nb = config.radius_min_neighbors;
+  BigVector<std::uint8_t> radius_out(n, 0);  // by sorted position
+  BigVector<float> mean_knn(n, 0.0f);
+  // Cells in key order (x, then y, then z): the cells (x+dx, y+dy, z-a..z+a) of a column are
+  // neighbours in that order, and as the cells advance each column's first key only grows, so
+  // one cursor a column walks forward through the cells and every column's voxels are one
+  // contiguous range: 9 columns of 3 cells for the near block, 25 columns of 5 cells for the full
+  // block (walked only when a voxel of the cell needs it).
   const auto& cells = index.cells;
   const std::size_t nc = cells.size();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 256), [&](const tbb::blocked_range<std::size_t>& range) {
-    std::size_t cursor[9];
-    float best[64];
-    std::vector<float> d2;
+  // Gathers the block of cell c (columns (x+dx, y+dy), |dx|, |dy| <= a, cells z-a..z+a, the
+  // voxel's own column first) into b, moving cursor[d] to column d's first cell at or above z-a.
+  auto gather = [&](const Cell& c, int a, bool first, std::size_t* cursor, Block& b) {
+    b.clear();
+    const int w = 2 * a + 1;
+    for (int i = 0; i < w * w; ++i) {
+      const int d = (i + (w * w) / 2) % (w * w);  // the centre column first
+      const int dx = d / w - a, dy = d % w - a;
+      const std::uint64_t lo = cellKey(c.x + dx, c.y + dy, c.z - a), hi = cellKey(c.x + dx, c.y + dy, c.z + a);
+      if (first) {
+        cursor[d] = std::size_t(std::lower_bound(cells.begin(), cells.end(), lo, [](const Cell& e, std::uint64_t key) { return e.key < key; }) -
+                                cells.begin());
+      } else {
+        while (cursor[d] < nc && cells[cursor[d]].key < lo) ++cursor[d];
+      }
+      std::size_t e = cursor[d];
+      while (e < nc && cells[e].key <= hi) ++e;
+      if (e > cursor[d]) b.append(index, cells[cursor[d]].begin, cells[e - 1].end);
+    }
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 128), [&](const tbb::blocked_range<std::size_t>& range) {
+    std::size_t near_cursor[9], full_cursor[25];
+    bool full_started = false;
+    Block near_block, full_block;
+    std::vector<float> d2, sel;
+    // limits[0]: the radius; [1]: the near limit; [2..8]: a ladder around the (k+1)-th squared
+    // distance of the voxel before (a neighbour, so about the same).
+    float limits[kLimits] = {r2, near2};
+    float guess = near2;
+    std::uint32_t count[kLimits];
     for (std::size_t ci = range.begin(); ci < range.end(); ++ci) {
       const Cell& c = cells[ci];
-      std::uint32_t from[9], to[9];
-      std::size_t m = 0;
-      for (int d = 0; d < 9; ++d) {
-        const int dx = d / 3 - 1, dy = d % 3 - 1;
-        const std::uint64_t lo = cellKey(c.x + dx, c.y + dy, c.z - 1), hi = cellKey(c.x + dx, c.y + dy, c.z + 1);
-        if (ci == range.begin()) {
-          cursor[d] = std::lower_bound(cells.begin(), cells.end(), lo, [](const Cell& a, std::uint64_t k) { return a.key < k; }) -
-                      cells.begin();
-        } else {
-          while (cursor[d] < nc && cells[cursor[d]].key < lo) ++cursor[d];
-        }
-        std::size_t e = cursor[d];
-        while (e < nc && cells[e].key <= hi) ++e;
-        from[d] = e > cursor[d] ? cells[cursor[d]].begin : 0;
-        to[d] = e > cursor[d] ? cells[e - 1].end : 0;
-        m += to[d] - from[d];
-      }
-      if (d2.size() < m + 1) d2.resize(m + 1);
+      gather(c, 1, ci == range.begin(), near_cursor, near_block);
+      const std::size_t mn = near_block.n;
+      if (d2.size() < mn) d2.resize(2 * mn), sel.resize(2 * mn);
+      bool full_ready = false;
       for (std::uint32_t q = c.begin; q < c.end; ++q) {
         const float px = index.x[q], py = index.y[q], pz = index.z[q];
-        // Squared distances to every candidate (a loop the compiler vectorizes), and how many are
-        // within the radius.
-        std::size_t within = 0, o = 0;
-        std::size_t off[10];
-        for (int d = 0; d < 9; ++d) {
-          off[d] = o;
-          const float* cx = index.x.data() + from[d];
-          const float* cy = index.y.data() + from[d];
-          const float* cz = index.z.data() + from[d];
-          float* out = d2.data() + o;
-          const std::size_t len = to[d] - from[d];
-          std::size_t w = 0;
-          for (std::size_t j = 0; j < len; ++j) {
-            const float ex = cx[j] - px, ey = cy[j] - py, ez = cz[j] - pz;
-            const float dd = ex * ex + ey * ey + ez * ez;
-            out[j] = dd;
-            w += dd <= r2 ? 1 : 0;
+        // Near pass. The voxel itself is among the candidates, at distance 0.
+        float ladder = 0.5f * guess;
+        for (int i = 2; i < kLimits; ++i, ladder *= 1.3f) limits[i] = std::min(ladder, near2);
+        squaredDistances(near_block.x.data(), near_block.y.data(), near_block.z.data(), mn, px, py, pz, limits, d2.data(), count);
+        const bool radius_done = min_nb == 0 || static_cast<int>(count[0]) - 1 >= min_nb;
+        bool stat_done = k == 0;
+        if (k > 0 && radius_done && count[1] >= std::uint32_t(k) + 1) {
+          // The k + 1 smallest (the voxel's own zero first): the candidates at or below the
+          // lowest limit with k + 1 of them, copied out without a branch, then ordered (about
+          // 11: an insertion per candidate, as the full pass does, would mispredict).
+          int li = 1;
+          for (int i = kLimits - 1; i >= 2; --i)
+            if (count[i] >= std::uint32_t(k) + 1) li = i;
+          const float limit = limits[li];
+          const std::size_t want = count[li];
+          std::size_t n_sel = 0;
+          for (std::size_t j = 0; n_sel < want; ++j) {
+            const float dd = d2[j];
+            sel[n_sel] = dd;
+            n_sel += dd <= limit ? 1 : 0;
           }
-          within += w;
-          o += len;
+          // Down to the k + 1 smallest: the largest dropped one at a time (a branchless scan of
+          // about 11; usually two or three to drop), or a selection when there are many.
+          if (n_sel > 2 * (std::size_t(k) + 1)) {
+            std::nth_element(sel.begin(), sel.begin() + k, sel.begin() + n_sel);
+            n_sel = k + 1;
+          }
+          while (n_sel > std::size_t(k) + 1) {
+            std::size_t top = 0;
+            for (std::size_t j = 1; j < n_sel; ++j) top = sel[j] > sel[top] ? j : top;
+            sel[top] = sel[--n_sel];
+          }
+          float kth = 0.0f;
+          for (std::size_t j = 0; j < n_sel; ++j) kth = std::max(kth, sel[j]);
+          guess = kth;
+          mean_knn[q] = meanDistance(sel.data(), k + 1, k, 0.0);  // the voxel's own zero adds 0
+          stat_done = true;
         }
-        off[9] = o;
-        // The voxel itself is among them, at distance 0.
-        const int neighbours = static_cast<int>(within) - 1;
-        radius_out[q] = config.radius_min_neighbors > 0 && neighbours < config.radius_min_neighbors;
+        if (radius_done && stat_done) continue;
+        // Full pass over the 25 columns.
+        if (!full_ready) {
+          gather(c, 2, !full_started, full_cursor, full_block);
+          full_started = full_ready = true;
+          if (d2.size() < full_block.n) d2.resize(2 * full_block.n), sel.resize(2 * full_block.n);
+        }
+        const std::size_t m = full_block.n;
+        squaredDistances(full_block.x.data(), full_block.y.data(), full_block.z.data(), m, px, py, pz, limits, d2.data(), count);
+        radius_out[q] = min_nb > 0 && static_cast<int>(count[0]) - 1 < min_nb;
         if (k == 0) continue;
-        // The k nearest within the radius, itself (one zero distance) excluded. The candidates come
-        // column by column with the voxel's own column (d = 4) first, so the k-th distance shrinks
-        // early, and blocks of 16 with none below it are skipped in one vectorized test.
-        int found = 0;
-        bool self = false;
-        float limit = r2;
-        auto take = [&](float d) {
-          if (d > limit) return;
-          if (d == 0.0f && !self) {
-            self = true;
-            return;
-          }
-          int i;
-          if (found < k) {
-            i = found++;
-          } else {
-            if (d >= best[k - 1]) return;
-            i = k - 1;
-          }
-          while (i > 0 && best[i - 1] > d) best[i] = best[i - 1], --i;
-          best[i] = d;
-          if (found == k) limit = best[k - 1];
-        };
-        auto scan = [&](std::size_t a, std::size_t b) {
-          std::size_t j = a;
-          for (; j + 16 <= b; j += 16) {
-            int below = 0;
-            for (int t = 0; t < 16; ++t) below += d2[j + t] <= limit ? 1 : 0;
-            if (below == 0) continue;
-            for (int t = 0; t < 16; ++t) take(d2[j + t]);
-          }
-          for (; j < b; ++j) take(d2[j]);
-        };
-        scan(off[4], off[5]);
-        scan(0, off[4]);
-        scan(off[5], m);
-        double sum = 0;
-        for (int i = 0; i < k; ++i) sum += i < found ? std::sqrt(best[i]) : config.radius_m;
-        mean_knn[q] = static_cast<float>(sum / k);
+        // The voxel's own column first, so that the k-th distance shrinks early.
+        Nearest best(k, r2);
+        best.scan(d2.data(), m);
+        mean_knn[q] = meanDistance(&best[0], best.found(), k, config.radius_m);
       }
     }
   });
 
-  std::vector<std::uint8_t> remove(n, 0);  // by voxel index
+  BigVector<std::uint8_t> remove(n, 0);  // by voxel index
   for (std::size_t q = 0; q < n; ++q)
     if (radius_out[q]) remove[index.order[q]] = 1, ++r.removed_radius;
   if (k > 0) {

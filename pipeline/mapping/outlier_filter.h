@@ -1,8 +1,10 @@
 #pragma once
 // Outlier filters on the voxels of a map, the two PCL has (RadiusOutlierRemoval and
-// StatisticalOutlierRemoval), computed here over a hash grid of cells `radius_m` wide so that a
-// neighbour search looks at 27 cells (PCL builds a kd-tree of the whole cloud: slower and several
-// times the memory at these sizes, docs/EXPORT.md and docs/BENCHMARKS.md):
+// StatisticalOutlierRemoval), computed here over a grid of cells radius_m / 2 wide: a voxel's
+// 3 x 3 x 3 block of cells decides it when its k nearest lie within half the radius (nearly
+// always on a scanned surface), its 5 x 5 x 5 block (every voxel within the radius) otherwise,
+// with the same result as a search of the whole tile (PCL builds a kd-tree of the whole cloud:
+// slower and several times the memory at these sizes, docs/EXPORT.md and docs/BENCHMARKS.md):
 //
 //  - radius: a voxel with fewer than `radius_min_neighbors` other voxels within `radius_m` is an
 //    outlier (range noise leaves lone voxels off the surfaces);

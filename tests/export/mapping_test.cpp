@@ -203,6 +203,99 @@ TEST(OutlierFilter, EqualsBruteForce) {
   EXPECT_EQ(got, kept);
 }
 
+// Brute-force reference of both filters (double distances; the filter's floats agree away from
+// ties): every pair's distance, each voxel's sorted distances up to `max_radius`.
+std::vector<std::vector<double>> allDistances(const MapVoxels& v, double max_radius) {
+  std::vector<std::vector<double>> d(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (std::size_t j = i + 1; j < v.size(); ++j) {
+      const double e = (v[j].p - v[i].p).norm();
+      if (e <= max_radius) d[i].push_back(e), d[j].push_back(e);
+    }
+  for (auto& x : d) std::sort(x.begin(), x.end());
+  return d;
+}
+
+// The voxels' identities (MapVoxel::count) each filter removes, from allDistances().
+struct Removed {
+  std::set<std::uint32_t> radius, statistical;
+};
+Removed bruteForce(const MapVoxels& v, const std::vector<std::vector<double>>& dist, const OutlierFilterConfig& c) {
+  const std::size_t N = v.size();
+  std::vector<double> mean(N);
+  std::vector<bool> radius_out(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    const auto& d = dist[i];
+    const int within = int(std::upper_bound(d.begin(), d.end(), c.radius_m) - d.begin());
+    radius_out[i] = c.radius_min_neighbors > 0 && within < c.radius_min_neighbors;
+    double s = 0;
+    for (int k = 0; k < c.statistical_k; ++k) s += k < within ? d[k] : c.radius_m;
+    mean[i] = c.statistical_k > 0 ? float(s / c.statistical_k) : 0.0;
+  }
+  double m1 = 0, m2 = 0;
+  for (double x : mean) m1 += x, m2 += x * x;
+  m1 /= N;
+  const double limit = m1 + c.statistical_std_ratio * std::sqrt(std::max(0.0, m2 / N - m1 * m1));
+  Removed r;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (radius_out[i]) r.radius.insert(v[i].count);
+    else if (c.statistical_k > 0 && mean[i] > limit) r.statistical.insert(v[i].count);
+  }
+  return r;
+}
+
+// Tunnel-like voxels as the export makes them (a patch of a 2.75 m lining scanned at about the
+// leaf, 2 cm range noise, returns scattered up to 1 m inside it, voxelized at 2 cm), far from the
+// origin as a tile is: most voxels are decided by their near block, the sparse and scattered
+// ones need the full one; each setting removes exactly the voxels brute force does.
+TEST(OutlierFilter, TunnelPatchEqualsBruteForce) {
+  std::mt19937_64 rng(29);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  VoxelGrid grid(0.02);
+  const Eigen::Vector3d far(12345.5, -8765.25, 41.0);  // the grid keeps +-21 km
+  for (int i = 0; i < 40000; ++i) {
+    const double x = 1.6 * u(rng), phi = 1.1 * u(rng);
+    double r = 2.75 + noise(rng);
+    if (u(rng) < 0.01) r -= u(rng);
+    // Sparser away from the middle of the patch, as far from the sensor.
+    if (x > 1.2 && u(rng) < 0.8) continue;
+    grid.add(far + Eigen::Vector3d(x, r * std::cos(phi), r * std::sin(phi)), 1.0f, 0.0, 0.0f, false);
+  }
+  MapVoxels v = grid.take();
+  for (std::size_t i = 0; i < v.size(); ++i) v[i].count = std::uint32_t(i);  // identities
+  ASSERT_GT(v.size(), 15000u);
+  const auto dist = allDistances(v, 0.1);
+  struct Setting {
+    double radius;
+    int min_neighbors, k;
+    double ratio;
+  };
+  for (const Setting& s : {Setting{0.1, 2, 8, 3.0}, Setting{0.1, 2, 8, 1.0}, Setting{0.05, 2, 8, 2.0}, Setting{0.1, 40, 0, 3.0},
+                           Setting{0.1, 0, 20, 1.5}, Setting{0.03, 3, 4, 1.0}}) {
+    SCOPED_TRACE(testing::Message() << "radius " << s.radius << " min " << s.min_neighbors << " k " << s.k << " ratio " << s.ratio);
+    OutlierFilterConfig c;
+    c.radius_m = s.radius;
+    c.radius_min_neighbors = s.min_neighbors;
+    c.statistical_k = s.k;
+    c.statistical_std_ratio = s.ratio;
+    const Removed want = bruteForce(v, dist, c);
+    if (s.min_neighbors > 0) EXPECT_GT(want.radius.size(), 10u);
+    if (s.k > 0) EXPECT_GT(want.statistical.size(), 10u);
+    MapVoxels w = v;
+    const auto r = filterOutliers(w, c);
+    EXPECT_EQ(r.removed_radius, want.radius.size());
+    EXPECT_EQ(r.removed_statistical, want.statistical.size());
+    std::set<std::uint32_t> kept;
+    for (const auto& m : w) kept.insert(m.count);
+    ASSERT_EQ(kept.size(), w.size());
+    for (std::uint32_t id : want.radius) EXPECT_EQ(kept.count(id), 0u);
+    for (std::uint32_t id : want.statistical) EXPECT_EQ(kept.count(id), 0u);
+    EXPECT_EQ(kept.size() + want.radius.size() + want.statistical.size(), v.size());
+    for (std::size_t i = 1; i < w.size(); ++i) ASSERT_LT(w[i - 1].count, w[i].count);  // order kept
+  }
+}
+
 // A plane of voxels 2 cm apart with noise, and lone voxels off it: the radius filter removes the
 // lone ones and nothing of the plane; the statistical filter removes the few far ones.
 TEST(OutlierFilter, RemovesLoneVoxelsKeepsTheSurface) {
