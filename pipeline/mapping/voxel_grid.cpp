@@ -5,6 +5,9 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 namespace metroloc::mapping {
 
 namespace {
@@ -77,7 +80,10 @@ void VoxelGrid::add(const PointSample* points, std::size_t n) {
   }
 }
 
-// Sorts the chunk by key and sums its equal keys into a new run.
+// Sorts the chunk by key and sums its equal keys into a new run. In parallel (TBB) over a few
+// parts of the chunk: each radix pass counts and scatters part by part (stable, so the points of
+// a voxel are summed in the order they came, whatever the number of threads), and the sums are
+// made part by part with the parts cut at voxel boundaries.
 void VoxelGrid::flush() {
   const std::size_t n = chunk_n_;
   if (n == 0) return;
@@ -86,58 +92,89 @@ void VoxelGrid::flush() {
   const int bits = bitWidth(std::uint64_t(hi_[0] - lo_[0])) + by + bz;
   constexpr int kDigit = 8, kBuckets = 1 << kDigit;
   const int passes = (bits + kDigit - 1) / kDigit;
-  std::vector<std::size_t> hist(std::size_t(std::max(passes, 1)) * kBuckets, 0);
+  const std::size_t parts = n < (std::size_t(1) << 16) ? 1 : std::size_t(std::clamp(tbb::this_task_arena::max_concurrency(), 1, 8));
+  auto partBegin = [&](std::size_t t) { return n * t / parts; };
+  auto forParts = [&](auto&& f) {
+    if (parts == 1) f(std::size_t(0));
+    else tbb::parallel_for(std::size_t(0), parts, f);
+  };
   PointRecord* a = chunk_.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t k = a[i].key;
-    const std::uint64_t rk = ((std::uint64_t(std::int64_t(k >> (2 * kVoxelKeyBits)) - lo_[0])) << (by + bz)) |
-                             ((std::uint64_t(std::int64_t((k >> kVoxelKeyBits) & kFieldMask) - lo_[1])) << bz) |
-                             std::uint64_t(std::int64_t(k & kFieldMask) - lo_[2]);
-    a[i].key = rk;
-    for (int p = 0; p < passes; ++p) ++hist[std::size_t(p) * kBuckets + ((rk >> (p * kDigit)) & (kBuckets - 1))];
-  }
+  const std::int64_t lo0 = lo_[0], lo1 = lo_[1], lo2 = lo_[2];
+  forParts([&](std::size_t t) {
+    for (std::size_t i = partBegin(t); i < partBegin(t + 1); ++i) {
+      const std::uint64_t k = a[i].key;
+      a[i].key = ((std::uint64_t(std::int64_t(k >> (2 * kVoxelKeyBits)) - lo0)) << (by + bz)) |
+                 ((std::uint64_t(std::int64_t((k >> kVoxelKeyBits) & kFieldMask) - lo1)) << bz) |
+                 std::uint64_t(std::int64_t(k & kFieldMask) - lo2);
+    }
+  });
   PointRecord* b = scratch(chunk_points_).data();
+  std::vector<std::size_t> hist(parts * kBuckets);
   for (int p = 0; p < passes; ++p) {
-    std::size_t* h = hist.data() + std::size_t(p) * kBuckets;
-    if (h[(a[0].key >> (p * kDigit)) & (kBuckets - 1)] == n) continue;  // the digit is the same everywhere
-    std::size_t sum = 0;
-    for (int d = 0; d < kBuckets; ++d) {
-      const std::size_t c = h[d];
-      h[d] = sum;
-      sum += c;
-    }
     const int shift = p * kDigit;
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t d = (a[i].key >> shift) & (kBuckets - 1);
-      b[h[d]++] = a[i];
-    }
+    forParts([&](std::size_t t) {
+      std::size_t* h = hist.data() + t * kBuckets;
+      std::fill(h, h + kBuckets, 0);
+      for (std::size_t i = partBegin(t); i < partBegin(t + 1); ++i) ++h[(a[i].key >> shift) & (kBuckets - 1)];
+    });
+    const std::size_t d0 = (a[0].key >> shift) & (kBuckets - 1);
+    std::size_t same = 0;
+    for (std::size_t t = 0; t < parts; ++t) same += hist[t * kBuckets + d0];
+    if (same == n) continue;  // the digit is the same everywhere
+    // Part t's first slot for digit d: after every smaller digit, and digit d of parts before t.
+    std::size_t sum = 0;
+    for (int d = 0; d < kBuckets; ++d)
+      for (std::size_t t = 0; t < parts; ++t) {
+        const std::size_t c = hist[t * kBuckets + d];
+        hist[t * kBuckets + d] = sum;
+        sum += c;
+      }
+    forParts([&](std::size_t t) {
+      std::size_t* h = hist.data() + t * kBuckets;
+      for (std::size_t i = partBegin(t); i < partBegin(t + 1); ++i) b[h[(a[i].key >> shift) & (kBuckets - 1)]++] = a[i];
+    });
     std::swap(a, b);
   }
-  // Equal keys summed, the full key back.
+  // Equal keys summed, the full key back: part t from its first voxel boundary at or after its
+  // start, written from that slot on (a part has no more voxels than points), then moved down.
   Run run;
   run.v = HugePageArray<VoxelSum>(n);
   const std::uint64_t mz = (std::uint64_t(1) << bz) - 1, my = (std::uint64_t(1) << by) - 1;
   VoxelSum* out = run.v.data();
-  std::size_t m = 0;
-  for (std::size_t i = 0; i < n;) {
-    const std::uint64_t rk = a[i].key;
-    VoxelSum s{};
-    s.key = (std::uint64_t((rk >> (by + bz)) + lo_[0]) << (2 * kVoxelKeyBits)) |
-            (std::uint64_t(((rk >> bz) & my) + lo_[1]) << kVoxelKeyBits) | std::uint64_t((rk & mz) + lo_[2]);
-    s.t_first = a[i].t;
-    s.t_last = a[i].t;
-    for (; i < n && a[i].key == rk; ++i) {
-      const PointRecord& r = a[i];
-      s.sx += r.ox, s.sy += r.oy, s.sz += r.oz;
-      s.s_intensity += r.intensity;
-      s.s_chainage += r.chainage;
-      s.count += 1;
-      s.rail += r.flags & 1u;
-      if (r.flags & 2u) s.coloured += 1, s.sr += r.rgb[0], s.sg += r.rgb[1], s.sb += r.rgb[2];
-      s.t_first = std::min(s.t_first, r.t);
-      s.t_last = std::max(s.t_last, r.t);
+  std::vector<std::size_t> from(parts + 1), written(parts);
+  for (std::size_t t = 0; t <= parts; ++t) {
+    std::size_t i = t == parts ? n : partBegin(t);
+    while (i > 0 && i < n && a[i].key == a[i - 1].key) ++i;
+    from[t] = std::max(i, t > 0 ? from[t - 1] : std::size_t(0));
+  }
+  forParts([&](std::size_t t) {
+    std::size_t m = from[t];
+    for (std::size_t i = from[t]; i < from[t + 1];) {
+      const std::uint64_t rk = a[i].key;
+      VoxelSum s{};
+      s.key = (std::uint64_t((rk >> (by + bz)) + lo0) << (2 * kVoxelKeyBits)) |
+              (std::uint64_t(((rk >> bz) & my) + lo1) << kVoxelKeyBits) | std::uint64_t((rk & mz) + lo2);
+      s.t_first = a[i].t;
+      s.t_last = a[i].t;
+      for (; i < n && a[i].key == rk; ++i) {
+        const PointRecord& r = a[i];
+        s.sx += r.ox, s.sy += r.oy, s.sz += r.oz;
+        s.s_intensity += r.intensity;
+        s.s_chainage += r.chainage;
+        s.count += 1;
+        s.rail += r.flags & 1u;
+        if (r.flags & 2u) s.coloured += 1, s.sr += r.rgb[0], s.sg += r.rgb[1], s.sb += r.rgb[2];
+        s.t_first = std::min(s.t_first, r.t);
+        s.t_last = std::max(s.t_last, r.t);
+      }
+      out[m++] = s;
     }
-    out[m++] = s;
+    written[t] = m - from[t];
+  });
+  std::size_t m = written[0];
+  for (std::size_t t = 1; t < parts; ++t) {
+    if (m != from[t]) std::memmove(out + m, out + from[t], written[t] * sizeof(VoxelSum));
+    m += written[t];
   }
   run.n = m;
   chunk_n_ = 0;

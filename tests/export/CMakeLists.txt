@@ -1,6 +1,6 @@
 # The export: pipeline/mapping (voxels, filters, tiles), the Draco and OpenVDB writers.
 add_executable(mapping_test mapping_test.cpp)
-target_link_libraries(mapping_test PRIVATE metroloc_mapping GTest::gtest_main)
+target_link_libraries(mapping_test PRIVATE metroloc_mapping TBB::tbb GTest::gtest_main)
 gtest_discover_tests(mapping_test DISCOVERY_TIMEOUT 30)
 
 add_executable(camera_colour_test camera_colour_test.cpp)

@@ -5,6 +5,7 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include "mapping/outlier_filter.h"
 #include "mapping/tiled_accumulator.h"
@@ -94,6 +95,47 @@ TEST(VoxelGrid, BatchEqualsSingleAndGrowsPastManyVoxels) {
   std::sort(vb.begin(), vb.end(), byPos);
   ASSERT_EQ(va.size(), vb.size());
   for (std::size_t i = 0; i < va.size(); ++i) ASSERT_EQ(va[i].p, vb[i].p);
+}
+
+// A chunk is sorted and summed in parts, one a thread: the voxels are the same to the bit with
+// one part or four (the points of a voxel summed in the order they came).
+TEST(VoxelGrid, PartsPerThreadGiveTheSameVoxels) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<PointSample> pts;
+  for (int i = 0; i < 700000; ++i) {
+    const double x = 20.0 * u(rng), phi = 6.28 * u(rng), r = 2.75 + 0.02 * u(rng);
+    PointSample q{{x, r * std::cos(phi), r * std::sin(phi)}, 0.001 * i, float(100 * u(rng)), float(x), u(rng) < 0.1};
+    q.coloured = u(rng) < 0.5;
+    q.rgb[0] = 200, q.rgb[1] = std::uint8_t(i), q.rgb[2] = 7;
+    pts.push_back(q);
+  }
+  auto voxelize = [&](int threads) {
+    tbb::task_arena arena(threads);
+    MapVoxels v;
+    arena.execute([&] {
+      VoxelGrid g(0.02, std::size_t(1) << 17);  // chunks large enough to be split
+      g.add(pts.data(), pts.size());
+      v = g.take();
+    });
+    return v;
+  };
+  const MapVoxels one = voxelize(1), four = voxelize(4);
+  ASSERT_EQ(one.size(), four.size());
+  ASSERT_GT(one.size(), 100000u);
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    const MapVoxel &a = one[i], &b = four[i];
+    ASSERT_EQ(a.ijk, b.ijk);
+    ASSERT_EQ(a.p, b.p);
+    ASSERT_EQ(a.intensity, b.intensity);
+    ASSERT_EQ(a.chainage_m, b.chainage_m);
+    ASSERT_EQ(a.count, b.count);
+    ASSERT_EQ(a.rail, b.rail);
+    ASSERT_EQ(a.t_first_s, b.t_first_s);
+    ASSERT_EQ(a.t_last_s, b.t_last_s);
+    ASSERT_EQ(a.coloured, b.coloured);
+    ASSERT_TRUE(std::equal(a.rgb, a.rgb + 3, b.rgb));
+  }
 }
 
 // The sort-based grid against a plain map of sums, with chunks of 1, 7 and 2^20 points (one
@@ -280,8 +322,12 @@ TEST(OutlierFilter, TunnelPatchEqualsBruteForce) {
     c.statistical_k = s.k;
     c.statistical_std_ratio = s.ratio;
     const Removed want = bruteForce(v, dist, c);
-    if (s.min_neighbors > 0) EXPECT_GT(want.radius.size(), 10u);
-    if (s.k > 0) EXPECT_GT(want.statistical.size(), 10u);
+    if (s.min_neighbors > 0) {
+      EXPECT_GT(want.radius.size(), 10u);
+    }
+    if (s.k > 0) {
+      EXPECT_GT(want.statistical.size(), 10u);
+    }
     MapVoxels w = v;
     const auto r = filterOutliers(w, c);
     EXPECT_EQ(r.removed_radius, want.radius.size());
