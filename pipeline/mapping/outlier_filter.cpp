@@ -135,56 +135,14 @@ __attribute__((target_clones("avx2", "default"))) void squaredDistances(const fl
   count[5] = c5, count[6] = c6, count[7] = c7, count[8] = c8;
 }
 
-// The k smallest of some squared distances below a limit, the voxel's own zero excluded once.
-class Nearest {
- public:
-  Nearest(int k, float limit) : k_(k), limit_(limit) {}
-  void scan(const float* d, std::size_t n) {
-    std::size_t j = 0;
-    // Blocks of 16 with none at or below the limit are skipped in one vectorized test.
-    for (; j + 16 <= n; j += 16) {
-      int below = 0;
-      for (int t = 0; t < 16; ++t) below += d[j + t] <= limit_ ? 1 : 0;
-      if (below == 0) continue;
-      for (int t = 0; t < 16; ++t) take(d[j + t]);
-    }
-    for (; j < n; ++j) take(d[j]);
-  }
-  int found() const { return found_; }
-  const float& operator[](int i) const { return best_[i]; }
-
- private:
-  void take(float d) {
-    if (d > limit_) return;
-    if (d == 0.0f && !self_) {
-      self_ = true;
-      return;
-    }
-    int i;
-    if (found_ < k_) {
-      i = found_++;
-    } else {
-      if (d >= best_[k_ - 1]) return;
-      i = k_ - 1;
-    }
-    while (i > 0 && best_[i - 1] > d) best_[i] = best_[i - 1], --i;
-    best_[i] = d;
-    if (found_ == k_) limit_ = best_[k_ - 1];
-  }
-  int k_;
-  float limit_;
-  int found_ = 0;
-  bool self_ = false;
-  float best_[64];
-};
-
-// The mean of k distances from squared ones: n given, k - n of them `pad`. Each square root is
-// rounded to float (sqrtf is correctly rounded) and floats are summed exactly in a double
-// (a few dozen, all between 1e-7 and the radius), so the mean does not depend on their order.
+// The mean distance to k neighbours from the squared distances of n candidates, the voxel's own
+// zero among them (it adds nothing), the k + 1 - n missing ones counted as `pad`. Each square
+// root is rounded to float (sqrtf is correctly rounded) and the floats are summed exactly in a
+// double (a few dozen, between 1e-7 and the radius), so the mean does not depend on their order.
 float meanDistance(const float* d2, int n, int k, double pad) {
   double sum = 0.0;
   for (int i = 0; i < n; ++i) sum += double(std::sqrt(d2[i]));
-  return static_cast<float>((sum + (k - n) * pad) / k);
+  return static_cast<float>((sum + (k + 1 - n) * pad) / k);
 }
 
 // Candidate positions gathered into one contiguous block (one vectorized loop a voxel).
@@ -269,6 +227,46 @@ OutlierFilterResult filterOutliers(MapVoxels& voxels, const OutlierFilterConfig&
     float limits[kLimits] = {r2, near2};
     float guess = near2;
     std::uint32_t count[kLimits];
+    // The ladder: seven limits from half the guess up by factors of 1.3, none above `cap`.
+    auto setLadder = [&](float g, float cap) {
+      float ladder = 0.5f * g;
+      for (int i = 2; i < kLimits; ++i, ladder *= 1.3f) limits[i] = std::min(ladder, cap);
+    };
+    // The mean distance to the k nearest among the m candidates in d2 (the voxel's own zero
+    // among them) at or below limits[cap] (the radius, 0, or the near limit, 1), a missing one counted
+    // as `pad`; the guess updated. The candidates at or below the lowest limit that has k + 1 of
+    // them are copied out without a branch, then the largest dropped one at a time down to k + 1
+    // (a branchless scan of about 11, two or three to drop) or, if many, selected: an insertion
+    // per candidate would mispredict.
+    auto nearest = [&](std::size_t m, int cap, double pad) {
+      const std::uint32_t need = std::uint32_t(k) + 1;
+      int li = cap;
+      for (int i = kLimits - 1; i >= 2; --i)
+        if (count[i] >= need) li = i;
+      const float limit = limits[li];
+      const std::size_t want = count[li];
+      std::size_t n_sel = 0;
+      for (std::size_t j = 0; j < m && n_sel < want; ++j) {
+        const float dd = d2[j];
+        sel[n_sel] = dd;
+        n_sel += dd <= limit ? 1 : 0;
+      }
+      if (n_sel > 2 * std::size_t(need)) {
+        std::nth_element(sel.begin(), sel.begin() + k, sel.begin() + n_sel);
+        n_sel = need;
+      }
+      while (n_sel > need) {
+        std::size_t top = 0;
+        for (std::size_t j = 1; j < n_sel; ++j) top = sel[j] > sel[top] ? j : top;
+        sel[top] = sel[--n_sel];
+      }
+      if (n_sel == need) {
+        float kth = 0.0f;
+        for (std::size_t j = 0; j < n_sel; ++j) kth = std::max(kth, sel[j]);
+        guess = kth;
+      }
+      return meanDistance(sel.data(), int(n_sel), k, pad);
+    };
     for (std::size_t ci = range.begin(); ci < range.end(); ++ci) {
       const Cell& c = cells[ci];
       gather(c, 1, ci == range.begin(), near_cursor, near_block);
@@ -278,58 +276,26 @@ OutlierFilterResult filterOutliers(MapVoxels& voxels, const OutlierFilterConfig&
       for (std::uint32_t q = c.begin; q < c.end; ++q) {
         const float px = index.x[q], py = index.y[q], pz = index.z[q];
         // Near pass. The voxel itself is among the candidates, at distance 0.
-        float ladder = 0.5f * guess;
-        for (int i = 2; i < kLimits; ++i, ladder *= 1.3f) limits[i] = std::min(ladder, near2);
+        setLadder(guess, near2);
         squaredDistances(near_block.x.data(), near_block.y.data(), near_block.z.data(), mn, px, py, pz, limits, d2.data(), count);
         const bool radius_done = min_nb == 0 || static_cast<int>(count[0]) - 1 >= min_nb;
         bool stat_done = k == 0;
         if (k > 0 && radius_done && count[1] >= std::uint32_t(k) + 1) {
-          // The k + 1 smallest (the voxel's own zero first): the candidates at or below the
-          // lowest limit with k + 1 of them, copied out without a branch, then ordered (about
-          // 11: an insertion per candidate, as the full pass does, would mispredict).
-          int li = 1;
-          for (int i = kLimits - 1; i >= 2; --i)
-            if (count[i] >= std::uint32_t(k) + 1) li = i;
-          const float limit = limits[li];
-          const std::size_t want = count[li];
-          std::size_t n_sel = 0;
-          for (std::size_t j = 0; n_sel < want; ++j) {
-            const float dd = d2[j];
-            sel[n_sel] = dd;
-            n_sel += dd <= limit ? 1 : 0;
-          }
-          // Down to the k + 1 smallest: the largest dropped one at a time (a branchless scan of
-          // about 11; usually two or three to drop), or a selection when there are many.
-          if (n_sel > 2 * (std::size_t(k) + 1)) {
-            std::nth_element(sel.begin(), sel.begin() + k, sel.begin() + n_sel);
-            n_sel = k + 1;
-          }
-          while (n_sel > std::size_t(k) + 1) {
-            std::size_t top = 0;
-            for (std::size_t j = 1; j < n_sel; ++j) top = sel[j] > sel[top] ? j : top;
-            sel[top] = sel[--n_sel];
-          }
-          float kth = 0.0f;
-          for (std::size_t j = 0; j < n_sel; ++j) kth = std::max(kth, sel[j]);
-          guess = kth;
-          mean_knn[q] = meanDistance(sel.data(), k + 1, k, 0.0);  // the voxel's own zero adds 0
+          mean_knn[q] = nearest(mn, 1, 0.0);
           stat_done = true;
         }
         if (radius_done && stat_done) continue;
-        // Full pass over the 25 columns.
+        // Full pass over the 25 columns, every voxel within the radius.
         if (!full_ready) {
           gather(c, 2, !full_started, full_cursor, full_block);
           full_started = full_ready = true;
           if (d2.size() < full_block.n) d2.resize(2 * full_block.n), sel.resize(2 * full_block.n);
         }
         const std::size_t m = full_block.n;
+        setLadder(guess, r2);
         squaredDistances(full_block.x.data(), full_block.y.data(), full_block.z.data(), m, px, py, pz, limits, d2.data(), count);
         radius_out[q] = min_nb > 0 && static_cast<int>(count[0]) - 1 < min_nb;
-        if (k == 0) continue;
-        // The voxel's own column first, so that the k-th distance shrinks early.
-        Nearest best(k, r2);
-        best.scan(d2.data(), m);
-        mean_knn[q] = meanDistance(&best[0], best.found(), k, config.radius_m);
+        if (k > 0) mean_knn[q] = nearest(m, 0, config.radius_m);
       }
     }
   });
