@@ -11,8 +11,9 @@
 // pass), its equal keys are summed into a run of voxels sorted by key, and runs of similar size
 // are merged (equal keys summed again), as in a log-structured merge: every access is sequential,
 // where a hash table reads memory at random (on this machine a random access into hundreds of MB
-// costs about 0.5 us). take() merges what is left and gives the voxels sorted by key, that is by
-// (i, j, k): the outlier filters use that order.
+// costs about 0.5 us). A chunk's sort and sums run in parts, one a thread (TBB; the voxels are
+// the same to the bit whatever the number of threads). take() merges what is left and gives the
+// voxels sorted by key, that is by (i, j, k).
 //
 // Why not pcl::VoxelGrid: it needs the whole cloud in memory first, and refuses (integer index
 // overflow) a 2 cm leaf over more than 2^31 voxels of bounding box (a 100 m x 25 m x 15 m tile is
