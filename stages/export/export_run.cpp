@@ -19,6 +19,7 @@
 #include "formats/trajectory/tum.h"
 #include "mapping/tiled_accumulator.h"
 #include "mapping/trajectory_sampler.h"
+#include "stagekit/json_io.h"
 #include "stagekit/errors.h"
 
 namespace fs = std::filesystem;
@@ -93,24 +94,10 @@ ExportConfig exportConfig(const Config& c) {
   return k;
 }
 
-double jsonNumberOf(const nlohmann::json& j, const char* key, const fs::path& file) {
-  if (!j.contains(key) || !j[key].is_number()) throw InputError(file.string() + ": " + key + ": missing or not a number");
-  const double v = j[key].get<double>();
-  if (!std::isfinite(v)) throw InputError(file.string() + ": " + key + ": not finite");
-  return v;
-}
-
 georef::GeodeticPoint readOrigin(const fs::path& file) {
-  nlohmann::json j;
-  try {
-    std::ifstream in(file);
-    if (!in) throw InputError(file.string() + ": missing or not readable");
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(file.string() + ": not JSON: " + e.what());
-  }
+  const nlohmann::json j = readJsonFile(file);
   if (j.contains("frame") && j["frame"] != "ENU") throw InputError(file.string() + ": frame: not \"ENU\"");
-  return {jsonNumberOf(j, "lat_deg", file), jsonNumberOf(j, "lon_deg", file), jsonNumberOf(j, "h_m", file)};
+  return {jsonNumber(j, "lat_deg", file), jsonNumber(j, "lon_deg", file), jsonNumber(j, "h_m", file)};
 }
 
 // The world pose of the LiDAR over one frame, sampled every step_s, each point's pose linear
@@ -153,12 +140,6 @@ class FramePoses {
   std::vector<bool> ok_;
 };
 
-void writeJsonFile(const fs::path& p, const nlohmann::json& j) {
-  std::ofstream f(p);
-  f << j.dump(1) << "\n";
-  f.flush();
-  if (!f) throw std::runtime_error(p.string() + ": write failed");
-}
 
 }  // namespace
 
