@@ -206,6 +206,10 @@ refine:
   wheel_scale_sigma: 0.02
   # Marginal position covariance for every n-th keyframe (interpolated between); 0: none.
   uncertainty_every: 1
+  # Re-de-skew the odometry's point clusters with the refined velocity and gyro bias before each
+  # outer round after the first: the odometry's de-skew carries its bias error into every sweep,
+  # and the same twist in every frame reads as a heading drift (docs/REFINE.md).
+  redeskew: true
 
 export:
   # Voxel leaf of the exported map, metres: one map point per occupied voxel (docs/EXPORT.md).

@@ -12,7 +12,8 @@
 namespace metroloc {
 
 namespace {
-constexpr char kFeatMagic[8] = {'M', 'L', 'F', 'E', 'A', 'T', '1', 0};
+constexpr char kFeatMagic[8] = {'M', 'L', 'F', 'E', 'A', 'T', '2', 0};
+constexpr char kFeatMagicV1[8] = {'M', 'L', 'F', 'E', 'A', 'T', '1', 0};
 constexpr char kRailMagic[8] = {'M', 'L', 'R', 'A', 'I', 'L', '1', 0};
 
 std::FILE* openOut(const std::filesystem::path& p, const char* magic) {
@@ -61,8 +62,12 @@ std::vector<FeatureFrame> readFeatureFile(const std::filesystem::path& file) {
   if (!f) throw InputError(file.string() + ": cannot open");
   std::vector<FeatureFrame> out;
   char magic[8];
-  if (std::fread(magic, 1, 8, f) != 8 || std::memcmp(magic, kFeatMagic, 8) != 0) {
+  const bool got = std::fread(magic, 1, 8, f) == 8;
+  if (!got || std::memcmp(magic, kFeatMagic, 8) != 0) {
     std::fclose(f);
+    if (got && std::memcmp(magic, kFeatMagicV1, 8) == 0)
+      throw InputError(file.string() + ": MLFEAT1, written by an older metroloc-odometry without the de-skew motion "
+                       "and point ages (MLFEAT2): rerun the odometry");
     throw InputError(file.string() + ": not a metroloc features file (magic)");
   }
   FeatureFrame fr;

@@ -3,7 +3,8 @@
 // export and evaluation (layout in formats/README.md). Plain records: no estimation here.
 //
 // features.bin: FileHeader-free stream of frames, little-endian:
-//   "MLFEAT1\0" once, then per frame: FeatureFrameHeader, `count` FeatureRecord.
+//   "MLFEAT2\0" once, then per frame: FeatureFrameHeader, `count` FeatureRecord. (MLFEAT1, before
+//   the de-skew motion and the ages, is refused with a clear error: rerun the odometry.)
 // rail_points.bin: "MLRAIL1\0" once, then per frame: RailFrameHeader, then n_left + n_right u32
 //   point indices into that ingest frame's points (left rail first).
 #include <cstdint>
@@ -17,13 +18,18 @@ struct FeatureFrameHeader {
   double t_s;                 // the frame's state time (frame end)
   std::uint32_t frame_index;  // ingest LiDAR frame
   std::uint32_t count;
+  // The motion the points were de-skewed with (odometry::DeskewMotion): the velocity at the
+  // frame's end in the IMU frame (m/s) and the gyro bias (rad/s).
+  double deskew_v_imu_m_s[3];
+  double deskew_gyro_bias_rad_s[3];
 };
-static_assert(sizeof(FeatureFrameHeader) == 16, "FeatureFrameHeader layout");
+static_assert(sizeof(FeatureFrameHeader) == 64, "FeatureFrameHeader layout");
 
 // One point cluster in the IMU frame at the frame's end: kind 0 plane voxel, 1 left rail, 2 right
 // rail, 3 edge; the world-grid voxel key it was binned in; count, sum, and the upper triangle of
 // the sum of outer products and the sum of the range-noise outer products sigma^2 r r^T (each as
-// the upper triangle xx xy xz yy yz zz). 144 bytes.
+// the upper triangle xx xy xz yy yz zz), and the sum of the points' ages (s before the frame's
+// end). 152 bytes.
 struct FeatureRecord {
   std::uint8_t kind;
   std::uint8_t reserved[3];
@@ -32,8 +38,9 @@ struct FeatureRecord {
   double sum[3];
   double sum_outer[6];
   double noise_outer[6];
+  double sum_age_s;
 };
-static_assert(sizeof(FeatureRecord) == 144, "FeatureRecord layout");
+static_assert(sizeof(FeatureRecord) == 152, "FeatureRecord layout");
 
 struct RailFrameHeader {
   double t_start_s;

@@ -13,6 +13,12 @@
 // along-track constraints. The cluster therefore also sums sigma_i^2 r_i r_i^T (`noise_outer`),
 // and its shape is taken from the surface covariance C - noise_outer / N (VoxelMap, Yuan et al.
 // 2022, models the same noise per point).
+//
+// Motion: the points of a sweep were measured over its duration and de-skewed to its end with
+// the odometry's motion at the time. The cluster also sums each point's age (time from the point
+// to the frame's end, `sum_age_s`), so that a later, better motion estimate can re-de-skew it: a
+// voxel's points come from one part of the sweep, so the correction is one rigid motion at the
+// cluster's mean age (refine/deskew_correction.h).
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -24,6 +30,7 @@ struct PointCluster {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();    // sum of p p^T
   Eigen::Matrix3d noise_outer = Eigen::Matrix3d::Zero();  // sum of sigma^2 r r^T (range noise along the ray r)
+  double sum_age_s = 0.0;  // sum of the points' ages: time from the point to the frame's end (s)
 
   void add(const Eigen::Vector3d& p) {
     n += 1.0;
@@ -35,13 +42,20 @@ struct PointCluster {
     add(p);
     noise_outer += (sigma_m * sigma_m) * ray * ray.transpose();
   }
+  // The same, measured age_s before the frame's end.
+  void add(const Eigen::Vector3d& p, const Eigen::Vector3d& ray, double sigma_m, double age_s) {
+    add(p, ray, sigma_m);
+    sum_age_s += age_s;
+  }
   void add(const PointCluster& o) {
     n += o.n;
     sum += o.sum;
     sum_outer += o.sum_outer;
     noise_outer += o.noise_outer;
+    sum_age_s += o.sum_age_s;
   }
   Eigen::Vector3d mean() const { return sum / n; }
+  double meanAge() const { return n > 0 ? sum_age_s / n : 0.0; }
   Eigen::Matrix3d covariance() const {
     const Eigen::Vector3d m = mean();
     return sum_outer / n - m * m.transpose();
@@ -58,6 +72,7 @@ struct PointCluster {
     const Eigen::Vector3d Rs = R * sum;
     c.sum_outer = R * sum_outer * R.transpose() + Rs * t.transpose() + t * Rs.transpose() + n * t * t.transpose();
     c.noise_outer = R * noise_outer * R.transpose();
+    c.sum_age_s = sum_age_s;
     return c;
   }
 };

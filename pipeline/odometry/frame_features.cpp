@@ -19,7 +19,7 @@ bool isStraight(const lidar::ClusterShape& s, const FeatureConfig& c) {
 
 FrameFeatures buildFrameFeatures(const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint8_t>& kind,
                                  const Eigen::Isometry3d& T_world_imu, const Eigen::Vector3d& origin,
-                                 const FeatureConfig& config) {
+                                 const FeatureConfig& config, const std::vector<float>& age) {
   FrameFeatures out;
   std::unordered_map<VoxelKey, lidar::PointCluster, VoxelKeyHash> planes;
   std::unordered_map<LineKey, lidar::PointCluster, LineKeyHash> lines;
@@ -28,10 +28,11 @@ FrameFeatures buildFrameFeatures(const std::vector<Eigen::Vector3f>& points, con
     const Eigen::Vector3d p = points[i].cast<double>();
     const Eigen::Vector3d w = T_world_imu * p;
     const Eigen::Vector3d ray = (p - origin).normalized();
+    const double a = age.empty() ? 0.0 : age[i];
     if (kind.empty() || kind[i] == 0) {
-      planes[voxelOf(w, config.plane_voxel_m)].add(p, ray, config.range_noise_m);
+      planes[voxelOf(w, config.plane_voxel_m)].add(p, ray, config.range_noise_m, a);
     } else {
-      lines[{voxelOf(w, config.line_voxel_m), static_cast<LineKind>(kind[i])}].add(p, ray, config.range_noise_m);
+      lines[{voxelOf(w, config.line_voxel_m), static_cast<LineKind>(kind[i])}].add(p, ray, config.range_noise_m, a);
     }
   }
 

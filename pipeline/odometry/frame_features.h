@@ -66,7 +66,16 @@ struct EdgeObservation {
   double length_m = 0.0;
 };
 
+// The motion the frame's points were de-skewed with, to first order over the sweep: the velocity
+// at the frame's end in the IMU frame and the gyro bias (the rate error a later estimate corrects).
+// A later, better estimate of both re-de-skews the clusters (refine/deskew_correction.h).
+struct DeskewMotion {
+  Eigen::Vector3d v_imu_m_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();
+};
+
 struct FrameFeatures {
+  DeskewMotion deskew;
   std::vector<PlaneObservation> planes;
   std::vector<LineObservation> lines;
   std::vector<EdgeObservation> edges;
@@ -77,10 +86,12 @@ struct FrameFeatures {
 
 // `points_imu`: the de-skewed frame in the IMU frame; `line_kind[i]` (0: none) marks the points of
 // line features; T_world_imu: the predicted pose that places the points in the world grids;
-// lidar_origin_imu: where the rays start (the direction of each point's range noise).
+// lidar_origin_imu: where the rays start (the direction of each point's range noise); age_s[i]
+// (empty: all 0): how long before the frame's end point i was measured.
 FrameFeatures buildFrameFeatures(const std::vector<Eigen::Vector3f>& points_imu,
                                  const std::vector<std::uint8_t>& line_kind, const Eigen::Isometry3d& T_world_imu,
-                                 const Eigen::Vector3d& lidar_origin_imu, const FeatureConfig& config);
+                                 const Eigen::Vector3d& lidar_origin_imu, const FeatureConfig& config,
+                                 const std::vector<float>& age_s = {});
 
 // Whether a cluster is flat / straight enough by the config.
 bool isPlanar(const lidar::ClusterShape& shape, const FeatureConfig& config);

@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +28,49 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 constexpr std::size_t kNoFrame = std::numeric_limits<std::size_t>::max();
+
+// The mean age of a frame's points by direction from the LiDAR, in 2 x 2 degree bins (azimuth,
+// elevation): a scanner measures each direction at about one time of its sweep (a spinning one by
+// azimuth, a raster one by row). Edges, points sampled along a line rather than measured, take the
+// age of their direction.
+class DirectionAges {
+ public:
+  DirectionAges(const std::vector<Eigen::Vector3f>& points_imu, const std::vector<float>& age_s,
+                const Eigen::Vector3d& origin_imu)
+      : origin_(origin_imu), sum_(kAz * kEl, 0.0), n_(kAz * kEl, 0.0) {
+    for (std::size_t i = 0; i < points_imu.size(); ++i) {
+      const int b = bin(points_imu[i].cast<double>());
+      sum_[b] += age_s[i];
+      n_[b] += 1.0;
+    }
+  }
+  double ageAt(const Eigen::Vector3d& p_imu) const {
+    const int b = bin(p_imu), az = b % kAz, el = b / kAz;
+    for (int r = 0; r < kEl; ++r) {  // the nearest ring of bins with points
+      double s = 0, n = 0;
+      for (int de = -r; de <= r; ++de)
+        for (int da = -r; da <= r; ++da) {
+          if (std::max(std::abs(de), std::abs(da)) != r || el + de < 0 || el + de >= kEl) continue;
+          const int k = (el + de) * kAz + (az + da + kAz) % kAz;
+          s += sum_[k], n += n_[k];
+        }
+      if (n > 0) return s / n;
+    }
+    return 0.0;
+  }
+
+ private:
+  static constexpr int kAz = 180, kEl = 90;
+  int bin(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - origin_;
+    const double az = std::atan2(d.y(), d.x()), el = std::atan2(d.z(), std::hypot(d.x(), d.y()));
+    const int a = std::clamp(static_cast<int>((az + M_PI) / (2 * M_PI) * kAz), 0, kAz - 1);
+    const int e = std::clamp(static_cast<int>((el + M_PI / 2) / M_PI * kEl), 0, kEl - 1);
+    return e * kAz + a;
+  }
+  Eigen::Vector3d origin_;
+  std::vector<double> sum_, n_;
+};
 
 struct Frame {
   std::size_t index = kNoFrame;
@@ -396,10 +440,15 @@ std::vector<LioOutput> LioEstimator::addFrame(std::size_t frame_index, double t_
   Frame* fp = &last;
   std::unique_ptr<Frame> fresh;
   std::vector<Eigen::Vector3f> pts = points_lidar;
+  std::vector<float> age(t_rel_s.size());
+  for (std::size_t i = 0; i < age.size(); ++i) age[i] = static_cast<float>(t_end_s - t_start_s - t_rel_s[i]);
+  DeskewMotion deskew;
   const auto tDeskew = Clock::now();
   if (first) {
     // The start state is this frame's end; the vehicle is at rest, so the points need no de-skew.
     for (auto& p : pts) p = (I.T_imu_lidar * p.cast<double>()).cast<float>();
+    const ImuState s = last.state();
+    deskew = {s.T_world_imu.linear().transpose() * s.v_world, s.gyro_bias};
   } else {
     fresh = std::make_unique<Frame>();
     fp = fresh.get();
@@ -426,6 +475,7 @@ std::vector<LioOutput> LioEstimator::addFrame(std::size_t frame_index, double t_
     fp->setState(pred);
     fp->imu = std::move(slice);
     lidar::deskewPoints(prop, I.T_imu_lidar, t_start_s, t_end_s, t_rel_s, pts, {I.config.deskew_step_s});
+    deskew = {pred.T_world_imu.linear().transpose() * pred.v_world, s.gyro_bias};
     for (auto& p : pts) p = (I.T_imu_lidar * p.cast<double>()).cast<float>();
     // Raw IMU before the new state is no longer needed.
     auto keep = std::lower_bound(I.imu.begin(), I.imu.end(), t_end_s,
@@ -454,13 +504,16 @@ std::vector<LioOutput> LioEstimator::addFrame(std::size_t frame_index, double t_
     f.diag.rail_left_length_m = rails.left.length_m;
     f.diag.rail_right_length_m = rails.right.length_m;
   }
-  f.features = buildFrameFeatures(pts, kind, f.T(), I.T_imu_lidar.translation(), I.config.features);
+  f.features = buildFrameFeatures(pts, kind, f.T(), I.T_imu_lidar.translation(), I.config.features, age);
+  f.features.deskew = deskew;
   if (I.config.use_edges) {
+    const DirectionAges ages(pts, age, I.T_imu_lidar.translation());
     for (const auto& e : lidar::extractEdges(pts, kind, I.config.edges, frame_index + 1)) {
       EdgeObservation o;
       o.length_m = e.length_m;
       const int n = std::max(2, static_cast<int>(e.length_m / 0.02));
       for (int k = 0; k <= n; ++k) o.cluster_imu.add(e.point + (k / double(n) - 0.5) * e.length_m * e.direction);
+      o.cluster_imu.sum_age_s = o.cluster_imu.n * ages.ageAt(e.point);
       f.features.edges.push_back(o);
     }
     f.diag.edge_lines = f.features.edges.size();

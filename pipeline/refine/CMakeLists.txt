@@ -1,6 +1,7 @@
 # The full-batch refinement: keyframes, landmarks and RTK fixes of a whole run in one Ceres
 # problem. Ceres only in the solver's and the costs' translation units.
 add_library(metroloc_refine STATIC
+  deskew_correction.cpp
   landmark_association.cpp
   refine_costs.cpp
   marginal_covariance.cpp

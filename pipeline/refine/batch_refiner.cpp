@@ -1,5 +1,7 @@
 #include "refine/batch_refiner.h"
 
+#include "refine/deskew_correction.h"
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -102,7 +104,7 @@ std::vector<double> wheelAtKeyframes(const RefineInput& in) {
 
 class Refinement {
  public:
-  Refinement(const RefineInput& in, const RefineConfig& cfg, const imu::EarthModel& earth)
+  Refinement(RefineInput& in, const RefineConfig& cfg, const imu::EarthModel& earth)
       : in_(in), cfg_(cfg), earth_(earth) {
     const std::size_t K = in.keyframes.size();
     blocks_.reserve(K);
@@ -130,9 +132,18 @@ class Refinement {
     }
   };
 
+  // Re-de-skews every keyframe's clusters with its current velocity and gyro bias.
+  void redeskewFeatures() {
+    for (std::size_t k = 0; k < blocks_.size(); ++k) {
+      const ImuState s = stateOf(in_.keyframes[k].t_s, blocks_[k]);
+      redeskew(in_.features[k], {s.T_world_imu.linear().transpose() * s.v_world, s.gyro_bias});
+    }
+  }
+
   RoundSummary round(const std::function<void(int)>& onIteration) {
     const auto t0 = Clock::now();
     RoundSummary sum;
+    if (cfg_.redeskew && rounds_++ > 0) redeskewFeatures();
     const auto T = poses();
     assoc_ = associateLandmarks(T, in_.features, cfg_, in_.lidar_origin_imu_m);
     sum.plane_landmarks = assoc_.planes.size();
@@ -430,7 +441,8 @@ class Refinement {
     }
   }
 
-  const RefineInput& in_;
+  int rounds_ = 0;
+  RefineInput& in_;  // its features are re-de-skewed in place (cfg_.redeskew)
   const RefineConfig& cfg_;
   const imu::EarthModel& earth_;
   std::vector<StateBlocks> blocks_;
@@ -452,7 +464,7 @@ class Refinement {
 
 }  // namespace
 
-RefineResult refineBatch(const RefineInput& in, const RefineConfig& cfg, const imu::EarthModel& earth,
+RefineResult refineBatch(RefineInput& in, const RefineConfig& cfg, const imu::EarthModel& earth,
                          const std::function<void(int, const RoundSummary&)>& onRound,
                          const std::function<void(int, int)>& onIteration) {
   if (in.keyframes.size() < 2) throw std::invalid_argument("refine: fewer than two keyframes");

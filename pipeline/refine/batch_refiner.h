@@ -22,8 +22,10 @@ namespace metroloc::refine {
 
 // `onRound(round, summary)` after each outer round, `onIteration(round, iteration)` after each
 // Levenberg-Marquardt iteration (progress). Throws std::invalid_argument for inconsistent input
-// (no keyframes, features not one per keyframe, IMU not covering them).
-RefineResult refineBatch(const RefineInput& input, const RefineConfig& config, const imu::EarthModel& earth,
+// (no keyframes, features not one per keyframe, IMU not covering them). With config.redeskew the
+// input's clusters are re-de-skewed in place with the refined motion (FrameFeatures::deskew says
+// with which).
+RefineResult refineBatch(RefineInput& input, const RefineConfig& config, const imu::EarthModel& earth,
                          const std::function<void(int, const RoundSummary&)>& onRound = {},
                          const std::function<void(int, int)>& onIteration = {});
 

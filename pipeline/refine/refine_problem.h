@@ -21,6 +21,7 @@ using odometry::ImuState;
 // frame's state time, each with the world voxel it was binned in (planes) or its rail side.
 struct FrameFeatures {
   double t_s = 0.0;
+  odometry::DeskewMotion deskew;  // the motion the clusters are de-skewed with (refine/deskew_correction.h)
   std::vector<lidar::PointCluster> planes;
   std::vector<lidar::PointCluster> rails[2];  // left, right
   std::vector<lidar::PointCluster> edges;     // depth-continuous edges (short line pieces)
@@ -121,6 +122,9 @@ struct RefineConfig {
   double wheel_min_speed_m_s = 0.5;   // slower keyframes get no wheel factor (slip, quantisation)
   // Marginal position covariance for every n-th keyframe (interpolated between); 0: none.
   int uncertainty_every = 1;
+  // Before each outer round after the first, the clusters are re-de-skewed with the current
+  // estimate of each keyframe's velocity and gyro bias (refine/deskew_correction.h).
+  bool redeskew = true;
 };
 
 // Residuals of one factor kind at the solution.

@@ -18,18 +18,18 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 REC = np.dtype([('kind', 'u1'), ('res', 'u1', 3), ('key', 'i4', 3), ('n', 'f8'), ('sum', 'f8', 3),
-                ('so', 'f8', 6), ('no', 'f8', 6)])
-HDR = np.dtype([('t', 'f8'), ('f', 'u4'), ('c', 'u4')])
+                ('so', 'f8', 6), ('no', 'f8', 6), ('age', 'f8')])
+HDR = np.dtype([('t', 'f8'), ('f', 'u4'), ('c', 'u4'), ('v', 'f8', 3), ('bg', 'f8', 3)])
 
 
 def read_features(path):
     raw = open(path, 'rb').read()
-    if raw[:8] != b'MLFEAT1\0':
-        raise SystemExit(f"{path}: not a features.bin (magic)")
+    if raw[:8] != b'MLFEAT2\0':
+        raise SystemExit(f"{path}: not a features.bin of this layout (magic MLFEAT2; rerun the odometry)")
     off, frames = 8, []
     while off < len(raw):
         h = np.frombuffer(raw, HDR, 1, off)[0]
-        off += 16
+        off += HDR.itemsize
         frames.append((h['t'], np.frombuffer(raw, REC, int(h['c']), off)))
         off += REC.itemsize * int(h['c'])
     return frames

@@ -84,6 +84,7 @@ FeatureRecord recordOf(std::uint8_t kind, const odometry::VoxelKey& key, const l
   const auto& N = c.noise_outer;
   const double no[6] = {N(0, 0), N(0, 1), N(0, 2), N(1, 1), N(1, 2), N(2, 2)};
   for (int i = 0; i < 6; ++i) r.noise_outer[i] = no[i];
+  r.sum_age_s = c.sum_age_s;
   return r;
 }
 
@@ -117,7 +118,12 @@ class OutputWriter {
         for (const auto& p : o.features.planes) recs.push_back(recordOf(0, p.key, p.cluster_imu));
         for (const auto& l : o.features.lines) recs.push_back(recordOf(static_cast<std::uint8_t>(l.kind), l.key, l.cluster_imu));
         for (const auto& e : o.features.edges) recs.push_back(recordOf(3, {0, 0, 0}, e.cluster_imu));
-        features_->write({o.state.t_s, static_cast<std::uint32_t>(o.diagnostics.frame_index), 0}, recs);
+        FeatureFrameHeader h{o.state.t_s, static_cast<std::uint32_t>(o.diagnostics.frame_index), 0, {}, {}};
+        for (int i = 0; i < 3; ++i) {
+          h.deskew_v_imu_m_s[i] = o.features.deskew.v_imu_m_s[i];
+          h.deskew_gyro_bias_rad_s[i] = o.features.deskew.gyro_bias_rad_s[i];
+        }
+        features_->write(h, recs);
       }
       diag_.push_back(o.diagnostics);
       biases_.push_back({o.state.accel_bias, o.state.gyro_bias});

@@ -61,6 +61,7 @@ refine::RefineConfig refineConfig(const Config& c) {
   k.wheel_sigma_m_s = c.getDouble("wheel_sigma_m_s");
   k.wheel_scale_sigma = c.getDouble("wheel_scale_sigma");
   k.uncertainty_every = c.getInt("uncertainty_every");
+  k.redeskew = c.getBool("redeskew");
   k.use_edges = c.getBool("use_edges");
   k.first_accel_bias_sigma_m_s2 = c.getDouble("accel_bias_prior_sigma_m_s2");
   k.first_gyro_bias_sigma_rad_s = c.getDouble("gyro_bias_prior_sigma_rad_s");
@@ -101,6 +102,7 @@ lidar::PointCluster clusterOf(const FeatureRecord& r) {
   c.sum_outer << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
   const double* m = r.noise_outer;
   c.noise_outer << m[0], m[1], m[2], m[1], m[3], m[4], m[2], m[4], m[5];
+  c.sum_age_s = r.sum_age_s;
   return c;
 }
 
@@ -224,6 +226,8 @@ void runRefinement(StageContext& ctx) {
     input.keyframes.push_back(states[k]);
     refine::FrameFeatures f;
     f.t_s = states[k].t_s;
+    const FeatureFrameHeader& h = featureFrames[k].header;
+    f.deskew = {Eigen::Vector3d(h.deskew_v_imu_m_s), Eigen::Vector3d(h.deskew_gyro_bias_rad_s)};
     for (const auto& r : featureFrames[k].records) {
       if (r.n < 3) continue;
       if (r.kind == 0) f.planes.push_back(clusterOf(r));

@@ -1,3 +1,3 @@
-add_executable(refine_test landmark_factors_test.cpp landmark_association_test.cpp marginal_covariance_test.cpp)
+add_executable(refine_test deskew_correction_test.cpp landmark_factors_test.cpp landmark_association_test.cpp marginal_covariance_test.cpp)
 target_link_libraries(refine_test PRIVATE metroloc_refine Ceres::ceres GTest::gtest_main)
 gtest_discover_tests(refine_test DISCOVERY_TIMEOUT 30)
