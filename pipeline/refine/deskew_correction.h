@@ -10,9 +10,10 @@
 // A cluster is one voxel of one sweep, measured over a small part of it, so the correction is the
 // rigid motion at the cluster's mean age (PointCluster::sum_age_s), exact for its statistics.
 //
-// Why it matters: a gyro bias error of 1e-5 rad/s twists every sweep the same way, and a twist
-// that is the same in every frame reads as a heading drift of the whole run to the landmarks that
-// chain the frames (measured: docs/REFINE.md, "The de-skew, not the geometry").
+// What it is worth (docs/REFINE.md, "The de-skew"): with the exact de-skew, seed 109 of exp2 started
+// at the truth keeps its along-track error at 0.034 m instead of 0.153 m; this first-order
+// correction with the refined motion moves the three fresh seeds by at most 6 mm: the odometry's
+// velocity error is small (6 mm/s) and the refined one is not much smaller.
 #include <Eigen/Geometry>
 
 #include "odometry/frame_features.h"
