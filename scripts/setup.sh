@@ -26,6 +26,8 @@ PACKAGES=(
   # export tests: independent readers of the map (vdb_print, CartConvert, gdalsrsinfo); the npm
   # readers (copc, draco3d) come from tests/export/js/package-lock.json below
   libopenvdb-tools geographiclib-tools gdal-bin
+  # scripts/nightly.sh and its test: a single-node Slurm cluster on 127.0.0.1 (tests/scripts/test_nightly.py)
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()
