@@ -277,3 +277,39 @@ evaluate:
 report:
   # Title of the report page; empty: the run folder's name.
   title: ""
+
+nightly:
+  # scripts/nightly.sh (docs/OPERATIONS.md). Not a stage: a change here reruns nothing; a run's
+  # config.yaml may set it too (a long run asking for more time).
+  # The last stage a night brings up to date; the stages it needs come with it.
+  final_stage: report
+  # sbatch --partition and --account of every job; "": the cluster's default.
+  partition: ""
+  account: ""
+  # Each stage's job: CPUs (sbatch --cpus-per-task, and the stage's --threads), memory (sbatch
+  # --mem, Slurm's units: 500M, 8G) and time limit (sbatch --time: MM, HH:MM:SS or D-HH:MM:SS).
+  # A stage records its peak memory and wall time in its manifest.json: size these from those.
+  ingest:
+    cpus: 2
+    mem: "4G"
+    time: "1:00:00"
+  odometry:
+    cpus: 4
+    mem: "8G"
+    time: "6:00:00"
+  refine:
+    cpus: 4
+    mem: "16G"
+    time: "4:00:00"
+  export:
+    cpus: 4
+    mem: "16G"
+    time: "2:00:00"
+  evaluate:
+    cpus: 2
+    mem: "8G"
+    time: "1:00:00"
+  report:
+    cpus: 1
+    mem: "2G"
+    time: "0:30:00"
