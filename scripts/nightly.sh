@@ -115,6 +115,7 @@ for s, r in n.items():
     k="$i:$s"
     STAGES_OF[$i]+="$s "
     read -r _ _ CPUS[$k] MEM[$k] TIME[$k] < <(awk -v s="$s" '$1=="stage" && $2==s' "$TMP/res")
+    [ -n "${TIME[$k]:-}" ] || { PLAN_ERR[$i]="the config has no nightly.$s (cpus, mem, time)"; return; }
     if [ -n "$blocked" ]; then OUT[$k]="not run"; DETAIL[$k]=$blocked
     elif [ "$state" = "up to date" ]; then OUT[$k]="up to date"
     elif [ ! -x "$BIN/metroloc-$s" ]; then OUT[$k]="not built"; DETAIL[$k]="no $BIN/metroloc-$s"; blocked="metroloc-$s is not built"
@@ -155,7 +156,7 @@ submit_run() {  # i
   local i=$1 run=${RUN_DIR[$1]} s k prev="" q out failed_submit=""
   q=$(queued_jobs "$run")
   if [ -n "$q" ]; then
-    for s in ${STAGES_OF[$i]}; do k="$i:$s"; [ "${OUT[$k]}" = planned ] && { OUT[$k]=queued; DETAIL[$k]="the run has jobs in the queue: $q"; }; done
+    for s in ${STAGES_OF[$i]}; do k="$i:$s"; [ "${OUT[$k]}" = planned ] && { OUT[$k]=queued; DETAIL[$k]="the run has jobs in the queue: ${q% }"; }; done
     return
   fi
   for s in ${STAGES_OF[$i]}; do
@@ -263,7 +264,7 @@ for i in "${!RUN_DIR[@]}"; do
   [ -n "${PLAN_ERR[$i]:-}" ] && continue
   if [ $LOCAL -eq 1 ]; then run_local "$i"; else submit_run "$i"; fi
 done
-if [ $LOCAL -eq 0 ] && [ ${#JOB[@]} -gt 0 ]; then
+if [ $LOCAL -eq 0 ] && [ ${#JOBKEYS[@]} -gt 0 ]; then
   wait_jobs
   for i in "${!RUN_DIR[@]}"; do [ -z "${PLAN_ERR[$i]:-}" ] && settle_slurm "$i"; done
 fi
@@ -272,21 +273,24 @@ for i in "${!RUN_DIR[@]}"; do [ -z "${PLAN_ERR[$i]:-}" ] && check_with_make "$i"
 # The summary: a header with the counts, then one line per run and stage (the failures' error
 # line under them), the same lines for each run in RUN/nightly/summary.txt.
 declare -A COUNT
-rows=""
+rows="" W=3
+for n in "${NAME[@]}"; do [ ${#n} -gt $W ] && W=${#n}; done
+row() { printf "%-${W}s %-9s %-11s %s" "$@"; }
+more() { printf "%$((W + 23))s%s" "" "$1"; }
 for i in "${!RUN_DIR[@]}"; do
   runrows=""
   if [ -n "${PLAN_ERR[$i]:-}" ]; then
     COUNT[FAILED]=$((${COUNT[FAILED]:-0} + 1))
-    runrows+=$(printf '%-16s %-9s %-11s %s' "${NAME[$i]}" plan FAILED "the run was not planned, nothing submitted")$'\n'
-    runrows+=$(printf '%39s%s' "" "${PLAN_ERR[$i]}")$'\n'
+    runrows+=$(row "${NAME[$i]}" plan FAILED "the run was not planned, nothing submitted")$'\n'
+    runrows+=$(more "${PLAN_ERR[$i]}")$'\n'
   else
     for s in ${STAGES_OF[$i]}; do
       k="$i:$s"
       COUNT[${OUT[$k]}]=$((${COUNT[${OUT[$k]}]:-0} + 1))
       first=${DETAIL[$k]:-}; rest=""
       [[ "$first" == *$'\n'* ]] && { rest=${first#*$'\n'}; first=${first%%$'\n'*}; }
-      runrows+=$(printf '%-16s %-9s %-11s %s' "${NAME[$i]}" "$s" "${OUT[$k]}" "$first")$'\n'
-      [ -n "$rest" ] && runrows+=$(printf '%39s%s' "" "$rest")$'\n'
+      runrows+=$(row "${NAME[$i]}" "$s" "${OUT[$k]}" "$first")$'\n'
+      [ -n "$rest" ] && runrows+=$(more "$rest")$'\n'
     done
   fi
   rows+=$runrows
@@ -299,7 +303,7 @@ counts=""
 for o in ran FAILED "not run" "up to date" "not built" queued; do
   [ -n "${COUNT[$o]:-}" ] && counts+="${counts:+, }${COUNT[$o]} $o"
 done
-echo "== nightly summary: ${#RUN_DIR[@]} runs, started $start, ended $(date -u +%FT%TZ) ($([ $LOCAL -eq 1 ] && echo local || echo slurm)): $counts"
-printf '%-16s %-9s %-11s %s\n' run stage outcome detail
+echo "== nightly summary: ${#RUN_DIR[@]} run$([ ${#RUN_DIR[@]} -eq 1 ] || echo s), started $start, ended $(date -u +%FT%TZ) ($([ $LOCAL -eq 1 ] && echo local || echo slurm)): $counts"
+row run stage outcome detail; echo
 printf '%s' "$rows"
 [ -z "${COUNT[FAILED]:-}" ] && [ -z "${COUNT[queued]:-}" ]
