@@ -186,11 +186,16 @@ final_state() {
 }
 
 wait_jobs() {
-  local k left id st reason el line
+  local k left id st reason el line fails=0
   trap 'echo "nightly: interrupted; the jobs stay in the queue, call nightly.sh again for them" >&2; exit 130' INT TERM
   while :; do
     left=0
-    squeue --states=all -h -u "$ME" -o '%i|%T|%r|%M' >"$TMP/q" 2>/dev/null || { sleep "$POLL"; continue; }
+    if squeue --states=all -h -u "$ME" -o '%i|%T|%r|%M' >"$TMP/q" 2>"$TMP/qerr"; then fails=0
+    elif [ $((fails += 1)) -lt 20 ]; then sleep "$POLL"; continue
+    else  # the controller does not answer: what the logs say, for every job not seen ending
+      echo "nightly: squeue failed 20 times ($(tail -n 1 "$TMP/qerr")): judging the jobs by their logs" >&2
+      : >"$TMP/q"
+    fi
     for k in "${JOBKEYS[@]}"; do
       final_state "${JSTATE[$k]}" && continue
       line=$(grep -m1 "^${JOB[$k]}|" "$TMP/q")
