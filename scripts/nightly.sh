@@ -76,6 +76,14 @@ error_line() {
   grep -v '^[[:space:]]*$' "$f" | tail -n 1
 }
 
+# The stage's own exit code (make exits 2 whatever it was: 1 other, 2 config, 3 input), from make's
+# "make: *** [...] Error N" line in the log.
+stage_exit() {
+  local n
+  n=$(grep -E '^make: \*\*\* \[.*\] Error [0-9]+$' "$1" 2>/dev/null | tail -n 1 | grep -oE '[0-9]+$')
+  [ -n "$n" ] && echo " (stage exit $n)"
+}
+
 # make -f metroloc.mk with a run's variables; the stage flags go to every stage it runs.
 mk_args() {  # RUN [CPUS]
   local a=(-f "$MK" "RUN=$1" "BIN=$BIN" "CONFIG=${CONFIGS[*]}" "SET=${SETS[*]}")
@@ -225,7 +233,7 @@ settle_slurm() {  # i
       COMPLETED) OUT[$k]=ran; DETAIL[$k]="job ${JOB[$k]}, ${JELAPSED[$k]:-?}" ;;
       CANCELLED) if [ "${JREASON[$k]:-}" = DependencyNeverSatisfied ]; then OUT[$k]="not run"; DETAIL[$k]="job ${JOB[$k]} cancelled: an upstream job failed"
                  else OUT[$k]=FAILED; DETAIL[$k]="job ${JOB[$k]} CANCELLED, log $log"$'\n'"$(error_line "$log")"; fi ;;
-      *) OUT[$k]=FAILED; DETAIL[$k]="job ${JOB[$k]} ${JSTATE[$k]}, log $log"$'\n'"$(error_line "$log")" ;;
+      *) OUT[$k]=FAILED; DETAIL[$k]="job ${JOB[$k]} ${JSTATE[$k]}$(stage_exit "$log"), log $log"$'\n'"$(error_line "$log")" ;;
     esac
   done
 }
@@ -241,7 +249,7 @@ run_local() {  # i
     t0=$SECONDS
     (cd "${RUN_DIR[$i]}" && bash "$(job_of "$i" "$s")") </dev/null >"$log" 2>&1; rc=$?
     if [ $rc -eq 0 ]; then OUT[$k]=ran; DETAIL[$k]="here, $((SECONDS - t0)) s"
-    else OUT[$k]=FAILED; DETAIL[$k]="exit $rc, log $log"$'\n'"$(error_line "$log")"; blocked=$s; fi
+    else OUT[$k]=FAILED; DETAIL[$k]="exit $rc$(stage_exit "$log"), log $log"$'\n'"$(error_line "$log")"; blocked=$s; fi
   done
 }
 

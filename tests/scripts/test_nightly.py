@@ -173,7 +173,7 @@ class NightlySlurm(TmpCase):
             self.assertEqual(outcomes(rows, run), ["ran"] * 4, r.stdout)
         self.assertEqual(outcomes(rows, "n3"), ["FAILED"] + ["not run"] * 3, r.stdout)
         outcome, detail, more = rows[("n3", "ingest")]
-        self.assertIn("FAILED, log " + str(runs[2] / "nightly" / "ingest.log"), detail)
+        self.assertRegex(detail, r"^job \d+ FAILED \(stage exit 3\), log " + re.escape(str(runs[2] / "nightly" / "ingest.log")) + "$")
         self.assertEqual(len(more), 1, r.stdout)
         self.assertRegex(more[0], r"^metroloc-ingest: error: \S+/n3/input/recording.bag: truncated at byte \d+")
         self.assertIn(": 12 ran, 1 FAILED, 3 not run", r.stdout.splitlines()[0])
@@ -217,6 +217,7 @@ class NightlyLocal(TmpCase):
         self.assertRegex(rows[("badcfg", "plan")][2][0], r"^metroloc-config: error: \S+/badcfg/config.yaml:2: unknown config key 'export.voxel_leaf'")
         self.assertEqual(outcomes(rows, "noinput"), ["FAILED"] + ["not run"] * 4, r.stdout)
         self.assertIn("input/ does not exist", rows[("noinput", "ingest")][2][0])
+        self.assertTrue(rows[("noinput", "ingest")][1].startswith("exit 2 (stage exit 3), log "), r.stdout)
         self.assertTrue((good / "nightly" / "export.log").exists())
 
         # Fixed: only what was missing runs.
