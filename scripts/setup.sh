@@ -21,6 +21,9 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # scripts: schema validation, plots
   python3 python3-jsonschema python3-yaml python3-numpy python3-matplotlib
+  # the report: the map's projected CRS and the trajectories' ENU frames (PROJ), and the page
+  # opened in a headless browser by its test
+  python3-pyproj chromium
   # tests: the independent reference for trajectory metrics (rotation angles as evo computes them)
   python3-scipy
   # export tests: independent readers of the map (vdb_print, CartConvert, gdalsrsinfo); the npm
