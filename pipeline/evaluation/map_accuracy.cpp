@@ -26,6 +26,7 @@ void validate(const MapAccuracyConfig& c) {
     if (!(v > 0.0)) throw std::invalid_argument(std::string("map accuracy: ") + name + " must be positive");
   };
   positive(c.search_radius_m, "search_radius_m");
+  positive(c.histogram_bin_m, "histogram_bin_m");
   positive(c.completeness_radius_m, "completeness_radius_m");
   positive(c.sample_density_per_m2, "sample_density_per_m2");
   positive(c.reach_m, "reach_m");
@@ -190,9 +191,15 @@ MapAccuracy mapAccuracy(const std::vector<Eigen::Vector3d>& p_world_map, sim::Sc
 
   // Accuracy statistics.
   double sum = 0.0;
+  const auto bins = static_cast<std::size_t>(std::ceil(config.search_radius_m / config.histogram_bin_m - 1e-9));
+  out.histogram.assign(std::max<std::size_t>(1, bins), 0);
   for (double d : distance_m) {
-    if (std::isfinite(d)) sum += d;
-    else ++out.points_beyond_search;
+    if (std::isfinite(d)) {
+      sum += d;
+      ++out.histogram[std::min(out.histogram.size() - 1, static_cast<std::size_t>(d / config.histogram_bin_m))];
+    } else {
+      ++out.points_beyond_search;
+    }
     if (d <= config.completeness_radius_m) ++out.points_within_radius;
   }
   const std::size_t near = n - out.points_beyond_search;

@@ -29,6 +29,7 @@ namespace metroloc::evaluation {
 
 struct MapAccuracyConfig {
   double search_radius_m = 0.5;         // point-to-surface distances searched this far
+  double histogram_bin_m = 0.002;       // bin width of the distance histogram over [0, search_radius_m]
   double completeness_radius_m = 0.05;  // a surface sample is covered by a map point this near
   double sample_density_per_m2 = 16.0;  // surface samples per square metre (a 25 cm spacing)
   double reach_m = 20.0;                // surfaces farther than this from every LiDAR pose are not counted
@@ -54,6 +55,9 @@ struct MapAccuracy {
   std::optional<double> median_m, p95_m, p99_m, max_m;  // over all points; unset if beyond the search radius
   double mean_m = 0.0;                    // of the points within the search radius
   std::size_t points_within_radius = 0;   // within completeness_radius_m of a true surface
+  // Points by distance: bin i holds [i, i+1) * histogram_bin_m (the last bin up to search_radius_m,
+  // inclusive); the points beyond the search radius are not in it.
+  std::vector<std::size_t> histogram;
   // Completeness.
   double chainage_begin_m = 0.0, chainage_end_m = 0.0;  // the surfaces sampled (the views' span and the reach)
   std::size_t views = 0;                  // LiDAR poses used after thinning

@@ -77,6 +77,14 @@ TEST(MapAccuracy, GaussianNoiseGivesHalfNormalDistances) {
   EXPECT_NEAR(*a.p95_m, 0.0196, 0.0012);
   EXPECT_NEAR(*a.p99_m, 0.02576, 0.002);
   EXPECT_NEAR(a.mean_m, 0.01 * std::sqrt(2.0 / M_PI), 0.0005);
+  // The histogram (2 mm bins up to the 0.5 m search): every point counted once, the half-normal's
+  // share in the first bin (|e| < 2 mm: erf(0.2 / sqrt 2) = 15.9 %) and nothing beyond 6 sigma.
+  ASSERT_EQ(a.histogram.size(), 250u);
+  std::size_t total = 0;
+  for (std::size_t c : a.histogram) total += c;
+  EXPECT_EQ(total, a.points);
+  EXPECT_NEAR(static_cast<double>(a.histogram[0]) / a.points, 0.1585, 0.01);
+  for (std::size_t i = 30; i < a.histogram.size(); ++i) EXPECT_EQ(a.histogram[i], 0u) << "bin " << i;
 }
 
 TEST(MapAccuracy, FarPointsAndPartialMaps) {
@@ -87,6 +95,8 @@ TEST(MapAccuracy, FarPointsAndPartialMaps) {
   for (std::size_t i = 0; i < on / 50; ++i) map.push_back(Eigen::Vector3d(100.0 + 0.001 * i, 0.0, 1.6));
   const MapAccuracy a = mapAccuracy(map, f.scene, f.views(120, 150), MapAccuracyConfig{});
   EXPECT_EQ(a.points_beyond_search, on / 50);
+  ASSERT_FALSE(a.histogram.empty());
+  EXPECT_EQ(a.histogram[0], on);  // the outliers are not in the histogram
   ASSERT_TRUE(a.median_m && a.p95_m);
   EXPECT_LT(*a.p95_m, 1e-4);
   EXPECT_FALSE(a.p99_m.has_value());  // falls on the outliers: unknown, not a number
