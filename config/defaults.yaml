@@ -277,3 +277,9 @@ evaluate:
 report:
   # Title of the report page; empty: the run folder's name.
   title: ""
+  # Cross-sections of the map: one every this much distance along the refined trajectory (the
+  # first at half of it), metres, at most max_sections of them.
+  section_spacing_m: 200.0
+  max_sections: 8
+  # The top and plan views plot at most about this many of the map's points (every n-th of each tile).
+  max_map_points: 400000
