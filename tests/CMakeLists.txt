@@ -71,6 +71,9 @@ target_link_libraries(lio_registration_probe PRIVATE metroloc_odometry metroloc_
 set_target_properties(lio_registration_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
 add_subdirectory(refine)
 add_subdirectory(export)
-# The export on a short simulated run, read back by independent readers (copc, draco3d, vdb_print, GeoConvert and CartConvert, gdalsrsinfo).
-add_test(NAME py.test_export COMMAND ${METROLOC_PY} -m unittest -v test_export WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
-set_tests_properties(py.test_export PROPERTIES ENVIRONMENT "METROLOC_BUILD=${CMAKE_BINARY_DIR};METROLOC_SOURCE=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
+# The export on a short simulated run, read back by independent readers (copc, draco3d, vdb_print, GeoConvert and CartConvert, gdalsrsinfo);
+# the report on a short simulated run through every stage, opened in headless Chromium (Debian's chromium).
+foreach(t test_export test_report)
+  add_test(NAME py.${t} COMMAND ${METROLOC_PY} -m unittest -v ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+  set_tests_properties(py.${t} PROPERTIES ENVIRONMENT "METROLOC_BUILD=${CMAKE_BINARY_DIR};METROLOC_SOURCE=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
+endforeach()
