@@ -1,0 +1,165 @@
+#!/usr/bin/python3
+"""docs/RESULTS.md from the runs of scripts/paper-tables.sh: Table II (ATE per sequence and method,
+SE(3)-aligned as the paper, and the refined trajectory georeferenced without alignment) and
+Table III (mean time per submodule), mean and spread over the seeds, beside the paper's figures.
+
+Every figure comes from a run's evaluate/report.json, odometry/diagnostics.json,
+odometry/vio_diagnostics.json, refine/report.json or manifest.json; a run that is missing or failed
+is counted as missing (n below the number of seeds), never filled in."""
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+from pathlib import Path
+
+METHODS = {"lio": "MetroLIO", "vio": "MetroVIO", "fused": "MetroLoc"}
+# The paper's Table II, ATE after SE(3) alignment (m), as quoted in issues 5 and 8 and docs/ODOMETRY.md;
+# the figures not quoted there (rotations, exp3 for LIO and VIO) are left out rather than guessed.
+PAPER_ATE_M = {("exp1-crossover-station", "lio"): 0.58, ("exp1-crossover-station", "vio"): 1.74,
+               ("exp1-crossover-station", "fused"): 0.63, ("exp2-structured-tunnel", "lio"): 4.75,
+               ("exp2-structured-tunnel", "vio"): 7.62, ("exp2-structured-tunnel", "fused"): 1.92,
+               ("exp3-long-run", "fused"): 5.62}
+# The paper's Table III as quoted in issues 5 and 8: time per frame on an i9-10980HK (ms).
+PAPER_TIME = {"lio": "32-37", "vio": "19-21"}
+LIO_STEPS = ("time_deskew_ms", "time_features_ms", "time_match_ms", "time_solve_ms", "time_total_ms")
+VIO_STEPS = ("time_track_ms", "time_depth_ms", "time_solve_ms", "time_marginalize_ms", "time_total_ms")
+
+
+def load(path):
+    try:
+        return json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def dig(o, *keys):
+    for k in keys:
+        if not isinstance(o, dict) or k not in o:
+            return None
+        o = o[k]
+    return o
+
+
+def last_error(run, stage):
+    """The last line a failed stage wrote on stderr (paper-tables.sh keeps it in RUN/<stage>.stderr)."""
+    err = run / f"{stage}.stderr"
+    lines = err.read_text().strip().splitlines() if err.is_file() else []
+    return lines[-1] if lines else ""
+
+
+def stat(values, spec="{:.3f}"):
+    v = [x for x in values if isinstance(x, (int, float))]
+    if not v:
+        return "–"
+    if len(v) == 1:
+        return spec.format(v[0]) + " (n=1)"
+    return f"{spec.format(statistics.mean(v))} ± {spec.format(statistics.stdev(v))} (n={len(v)})"
+
+
+def machine():
+    cpu = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True).stdout.strip()
+    load = " ".join(f"{x:.1f}" for x in os.getloadavg())
+    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; git {rev}; load average at the end {load}"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", required=True)
+    ap.add_argument("--seeds", required=True)
+    ap.add_argument("--presets", required=True)
+    ap.add_argument("--modes", required=True)
+    ap.add_argument("--commands", required=True, help="the log of the commands that made the runs")
+    ap.add_argument("--invocation", default="scripts/paper-tables.sh")
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    runs, seeds, presets, modes = Path(a.runs), a.seeds.split(), a.presets.split(), a.modes.split()
+
+    notes, t2, t3 = [], [], []
+    for preset in presets:
+        for mode in modes:
+            ate, rot, ref, lio, vio, refine_s = [], [], [], {k: [] for k in LIO_STEPS}, {k: [] for k in VIO_STEPS}, []
+            missing = []
+            for seed in seeds:
+                run = runs / f"{preset}-{seed}" / mode
+                ev = load(run / "evaluate" / "report.json")
+                if ev is None:
+                    missing.append(f"seed {seed}: {last_error(run, 'odometry') or last_error(run, 'evaluate') or 'not run'}")
+                    continue
+                if not (run / "refine" / "manifest.json").is_file():
+                    missing.append(f"seed {seed}, refine: {last_error(run, 'refine') or 'not run'}")
+                al = dig(ev, "trajectories", "odometry_frames", "against_truth", "se3_aligned", "ape")
+                ate.append(dig(al, "rmse"))
+                rot.append(dig(al, "rotation_deg", "rmse"))
+                ref.append(dig(ev, "trajectories", "refine", "against_truth", "georeferenced", "ape", "rmse"))
+                d = load(run / "odometry" / "diagnostics.json")
+                for k in LIO_STEPS:
+                    col = dig(d, "columns", k)
+                    if col:
+                        lio[k].append(statistics.mean(col))
+                v = load(run / "odometry" / "vio_diagnostics.json")
+                for k in VIO_STEPS:
+                    col = dig(v, "columns", k)
+                    if col:
+                        vio[k].append(statistics.mean(col))
+                refine_s.append(dig(load(run / "refine" / "manifest.json"), "wall_s"))
+            if missing:
+                notes.append(f"{preset}, {mode}: " + "; ".join(missing))
+            paper = PAPER_ATE_M.get((preset, mode))
+            t2.append([preset, METHODS.get(mode, mode), stat(ate), stat(rot), f"{paper:.2f}" if paper else "–", stat(ref)])
+            # The total per frame: the LiDAR frame's in lio, the image's in vio (the fused mode: its LIO frame's).
+            total = (vio if mode == "vio" else lio)["time_total_ms"]
+            t3.append([preset, METHODS.get(mode, mode), *(stat(lio[k], "{:.1f}") for k in LIO_STEPS[:-1]),
+                       *(stat(vio[k], "{:.1f}") for k in VIO_STEPS[:-1]),
+                       stat(total, "{:.1f}"), PAPER_TIME.get(mode, "–"), stat(refine_s, "{:.0f}")])
+
+    def table(head, rows):
+        return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + ["| " + " | ".join(r) + " |" for r in rows])
+
+    commands = Path(a.commands).read_text().strip() if Path(a.commands).is_file() else ""
+    md = [
+        "# Results: the paper's Tables II and III on the simulator",
+        "",
+        f"Made by `{a.invocation}` (scripts/paper-tables.sh, scripts/paper_tables.py): the presets "
+        f"{', '.join(f'`{p}`' for p in presets)} on seeds {', '.join(seeds)}, `metroloc-odometry` in modes "
+        f"{', '.join(f'`{m}`' for m in modes)}, `metroloc-refine` after each, `metroloc-evaluate --run`. "
+        "Mean ± sample standard deviation over the seeds (n: the seeds that completed), not the best seed.",
+        "",
+        f"Machine: {machine()}.",
+        "",
+        "## Table II: ATE",
+        "",
+        "Odometry: `odometry/frames.tum` against the truth after SE(3) alignment, as the paper; refined: "
+        "`refine/trajectory.tum` georeferenced (through the RTK start, no alignment), which the paper does not report. "
+        "The paper's figures are those quoted in issues 5 and 8 (MetroLIO, MetroVIO, MetroLoc); the others are not "
+        "quoted there and are left blank.",
+        "",
+        table(["sequence", "method", "ATE SE(3) (m)", "rotation SE(3) (deg)", "paper ATE (m)", "refined, unaligned (m)"], t2),
+        "",
+        "## Table III: mean time per submodule",
+        "",
+        "Per LiDAR frame (LIO: de-skew, features, matching, solve) and per image (VIO: tracking, LiDAR depth, solve, "
+        "marginalisation), ms, the mean over the frames of a run, then over the seeds; refine: the stage's wall time (s). "
+        "The paper's per-frame totals on an i9-10980HK as quoted in issues 5 and 8.",
+        "",
+        table(["sequence", "method", "deskew", "features", "match", "LIO solve", "track", "depth", "VIO solve", "marginalize",
+               "total per frame", "paper total", "refine (s)"], t3),
+        "",
+    ]
+    if notes:
+        md += ["## Missing or failed runs", "", *(f"- {n}" for n in notes), ""]
+    md += ["## Commands", "", "```", commands or "(none logged: every stage was already done)", "```", ""]
+    Path(a.out).write_text("\n".join(md))
+
+
+if __name__ == "__main__":
+    main()
