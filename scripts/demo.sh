@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the built-in demo scenario: set up, build, simulate the 'demo' line, and run every
-# stage through scripts/metroloc.mk. A second call reruns nothing.
+# stage through scripts/metroloc.mk (up to the report), then print where the map tiles and the report
+# are and the run's key figures. A second call rebuilds and reruns nothing.
 # Usage: scripts/demo.sh [RUN_DIR]   (default runs/demo)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,37 +11,19 @@ BIN=$PWD/$BUILD_DIR/bin
 
 bash scripts/setup.sh
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
-cmake --build "$BUILD_DIR" -j "$(nproc)"
+# Only what the demo runs (scripts/test.sh builds the tests and benchmarks too).
+cmake --build "$BUILD_DIR" -j "$(nproc)" --target metroloc-config metroloc-simulate \
+  metroloc-ingest metroloc-odometry metroloc-refine metroloc-export metroloc-evaluate metroloc-report
 
-stages=(ingest odometry refine export evaluate report)
-missing=()
-for s in simulate "${stages[@]}"; do [ -x "$BIN/metroloc-$s" ] || missing+=("metroloc-$s"); done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "demo: not built yet: ${missing[*]}"
-fi
-
-if [ ! -x "$BIN/metroloc-simulate" ]; then
-  echo "demo: without metroloc-simulate there is no demo recording; stopping here."
-  exit 0
-fi
 if [ ! -f "$RUN/input/recording.bag" ]; then
   "$BIN/metroloc-simulate" --scenario demo --out "$RUN"
 fi
 
-# Run every stage that exists, in pipeline order, up to the first one that does not.
-last=""
-for s in "${stages[@]}"; do
-  [ -x "$BIN/metroloc-$s" ] || break
-  last=$s
-done
-if [ -z "$last" ]; then
-  echo "demo: no stage is built yet; the recording is in $RUN/input/"
-  exit 0
+# Every stage, through the Makefile: what is up to date is not rerun (a second call reruns nothing).
+if make --no-print-directory -q -f scripts/metroloc.mk RUN="$RUN" BIN="$BIN" all 2>/dev/null; then
+  echo "demo: every stage of $RUN is up to date; nothing rerun"
+else
+  make --no-print-directory -f scripts/metroloc.mk RUN="$RUN" BIN="$BIN" all
 fi
-make --no-print-directory -f scripts/metroloc.mk RUN="$RUN" BIN="$BIN" "$last"
-echo "demo: ran the stages up to '$last' on $RUN"
-# Until the report exists: the odometry's accuracy against the simulator's truth.
-if [ -f "$RUN/odometry/manifest.json" ] && [ -f "$RUN/truth/trajectory.tum" ]; then
-  "$BIN/metroloc-evaluate" --est "$RUN/odometry/frames.tum" --ref "$RUN/truth/trajectory.tum" --align se3 --quiet |
-    /usr/bin/python3 -c 'import json, sys; a = json.load(sys.stdin)["ape"]; print("demo: odometry ATE after SE(3) alignment %.3f m rmse, %.3f m max over %d frames" % (a["rmse"], a["max"], a["pairs"]))'
-fi
+# Where the map and the report are, and the key figures (evaluate/report.json and the manifests).
+/usr/bin/python3 scripts/report.py --summary --run "$RUN" | sed 's/^/demo: /'
