@@ -14,6 +14,8 @@ import statistics
 import subprocess
 from pathlib import Path
 
+from report import dig  # scripts/report.py, beside this file
+
 METHODS = {"lio": "MetroLIO", "vio": "MetroVIO", "fused": "MetroLoc"}
 # The paper's Table II, ATE after SE(3) alignment (m), as quoted in issues 5 and 8 and docs/ODOMETRY.md;
 # the figures not quoted there (rotations, exp3 for LIO and VIO) are left out rather than guessed.
@@ -32,14 +34,6 @@ def load(path):
         return json.loads(Path(path).read_text())
     except (OSError, ValueError):
         return None
-
-
-def dig(o, *keys):
-    for k in keys:
-        if not isinstance(o, dict) or k not in o:
-            return None
-        o = o[k]
-    return o
 
 
 def last_error(run, stage):

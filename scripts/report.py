@@ -163,6 +163,15 @@ def las_points(run, rel, stride):
     return xyz, overlap
 
 
+def dig(o, *keys):
+    """o[k0][k1]... or None where a key is missing or a level is not an object."""
+    for k in keys:
+        if not isinstance(o, dict) or k not in o:
+            return None
+        o = o[k]
+    return o
+
+
 def spans(t, mask):
     """Runs of True in mask over times t, as (t_begin, t_end) pairs."""
     out, start = [], None
@@ -234,13 +243,20 @@ class Report:
     def map_points(self):
         """A sample of the map's core points (plan coordinates, height) over every tile, and the tiles' names."""
         tiles = self.map.get("tiles", list)
-        total = sum(int(t.get("points", 0)) for t in tiles if isinstance(t, dict))
+        for i, tile in enumerate(tiles):
+            if not check(tile, dict) or not check(tile.get("points"), int):
+                raise BadInput(f"export/map.json: tiles[{i}].points: missing or not an integer")
+            if not check(dig(tile, "files", "las", "path"), str):
+                raise BadInput(f"export/map.json: tiles[{i}].files.las.path: missing")
+            b = tile.get("bounds")
+            if b is not None and not all(check(dig(b, k), list) and len(b[k]) == 3 and all(check(x, float) for x in b[k])
+                                         for k in ("min", "max")):
+                raise BadInput(f"export/map.json: tiles[{i}].bounds: not null or {{min, max}} of 3 numbers")
+        total = sum(t["points"] for t in tiles)
         stride = max(1, total // max(1, self.args.max_map_points))
         xs, zs = [], []
-        for i, tile in enumerate(tiles):
-            rel = tile.get("files", {}).get("las", {}).get("path") if isinstance(tile, dict) else None
-            if not isinstance(rel, str):
-                raise BadInput(f"export/map.json: tiles[{i}].files.las.path: missing")
+        for tile in tiles:
+            rel = tile["files"]["las"]["path"]
             xyz, overlap = las_points(self.run, "export/" + rel, stride)
             xyz = xyz[~overlap]
             xs.append(xyz[:, :2] - self.frames.xy0)
@@ -272,14 +288,12 @@ class Report:
         plotted = False
         for name in ("odometry", "refine"):
             g = trajs.get(name, {}).get("against_truth", {}).get("georeferenced", {})
-            series = g.get("track_frame", {}).get("series") if g.get("available") else None
-            if not series:
+            if not (isinstance(g, dict) and g.get("available")):
                 continue
-            d = Doc.__new__(Doc)
-            d.rel, d.data = "evaluate/report.json", series
-            ch = d.column("chainage_m")
+            series = f"trajectories.{name}.against_truth.georeferenced.track_frame.series."
+            ch = self.ev.column(series + "chainage_m")
             for ax, axis in zip(axes, ("along", "cross", "vertical")):
-                ax.plot(ch, d.column(axis + "_m", len(ch)), color=COLOURS[name], lw=1, label=name)
+                ax.plot(ch, self.ev.column(f"{series}{axis}_m", len(ch)), color=COLOURS[name], lw=1, label=name)
             plotted = True
         if not plotted:
             plt.close(fig)
