@@ -115,6 +115,7 @@ camera:
   height: 540
   horizontal_fov_deg: 90.0       # sets fx = fy; cx, cy at the image centre
   time_offset_s: 0.004           # t_imu = t_stamp + time_offset_s (a small unsynchronised offset)
+  stop_s: -1.0                   # no images from this trajectory time (s) on: a camera that fails mid-run; < 0: never
   translation_m: [0.7, 0.0, 0.2]
   rpy_deg: [0.0, 3.0, 0.0]       # of the camera's forward axis; the optical frame is x right, y down, z forward
   headlight_translation_m: [0.9, 0.0, -0.3]

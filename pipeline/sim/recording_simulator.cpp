@@ -58,8 +58,9 @@ RecordingCounts simulateRecording(const VehicleTrajectory& traj, const EarthMode
       collect(su.camera_rate_hz, nCam, Kind::Camera);
       events.erase(std::remove_if(events.begin(), events.end(),
                                   [&](const Event& e) {
-                                    return (e.kind == Kind::Lidar || e.kind == Kind::Camera) &&
-                                           (e.t < su.window_start_s || e.t >= su.window_end_s);
+                                    return ((e.kind == Kind::Lidar || e.kind == Kind::Camera) &&
+                                            (e.t < su.window_start_s || e.t >= su.window_end_s)) ||
+                                           (e.kind == Kind::Camera && su.camera_stop_s >= 0 && e.t >= su.camera_stop_s);
                                   }),
                    events.end());
     }

@@ -73,6 +73,8 @@ struct RecordingSetup {
   bool camera_enabled = true;
   double camera_rate_hz = 20.0;
   double camera_time_offset_s = 0.0;  // stamp = true exposure time - offset
+  // No images at or after this trajectory time (a camera that stops mid-run); < 0: never.
+  double camera_stop_s = -1.0;
   Eigen::Isometry3d T_imu_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_imu_headlight = Eigen::Isometry3d::Identity();
   bool gnss_enabled = true;

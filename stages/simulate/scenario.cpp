@@ -252,6 +252,7 @@ Scenario loadScenario(const fs::path& dir, const std::string& nameOrFile, const 
   CP.cy = 0.5 * CP.height;
   R.camera_rate_hz = cfg.getDouble("camera.rate_hz");
   R.camera_time_offset_s = cfg.getDouble("camera.time_offset_s");
+  R.camera_stop_s = cfg.getDouble("camera.stop_s");
   // The camera's forward axis by rpy; the optical frame (x right, y down, z forward) below it.
   Eigen::Matrix3d R_fwd_optical;
   R_fwd_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
