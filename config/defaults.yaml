@@ -23,8 +23,8 @@ ingest:
   max_listed_events: 20
 
 odometry:
-  # lio | vio | fused (the paper's MetroLIO, MetroVIO and MetroLoc columns). fused comes with the
-  # IMU odometry of issue 8; lio and vio run today.
+  # lio | vio | fused (the paper's MetroLIO, MetroVIO and MetroLoc columns; fused: both, with the
+  # IMU-centric fusion of odometry.fused, docs/ODOMETRY.md).
   mode: lio
   # Sliding window: states (LiDAR frame ends) solved together; older ones are marginalised.
   window_frames: 5
@@ -122,6 +122,23 @@ odometry:
     depth_max_plane_rms_m: 0.03
     lidar_depth_sigma_m: 0.05
     lidar_depth_sigma_rel: 0.01
+  # The IMU odometry of the fused mode (odometry/imu_centric_fuser.h): its window of states at the
+  # LiDAR frame ends and iterations; the LIO relative constraint's covariance floor (metres,
+  # radians) added to what its LiDAR information gives; the VIO relative constraint's sigmas
+  # (translation: vio_sigma_m + vio_sigma_per_m x distance travelled, per axis; rotation, radians);
+  # the velocity sigma of the IMU prediction fed back to LIO and VIO (feedback: whether it is);
+  # how long past a LiDAR frame the fusion waits for the VIO (seconds; after that, without it).
+  fused:
+    window_states: 10
+    max_iterations: 6
+    lio_sigma_floor_m: 0.002
+    lio_sigma_floor_rad: 0.0005
+    vio_sigma_m: 0.005
+    vio_sigma_per_m: 0.01
+    vio_sigma_rad: 0.002
+    prediction_velocity_sigma_m_s: 0.02
+    feedback: true
+    vio_wait_s: 1.0
 
 refine:
   # Use the wheel odometer as a speed factor with an estimated scale.

@@ -1,10 +1,12 @@
 # The odometry: MetroLIO (sliding-window LiDAR-inertial odometry with rail, edge and plane
-# features) and MetroVIO (sliding-window visual-inertial odometry with LiDAR depth). Ceres only in the translation units that build or evaluate costs.
+# features), MetroVIO (sliding-window visual-inertial odometry with LiDAR depth) and the IMU-centric
+# fusion of the two (imu_centric_fuser.h). Ceres only in the translation units that build or evaluate costs.
 add_library(metroloc_odometry STATIC
   frame_features.cpp
   feature_map.cpp
   imu_slice.cpp
   imu_rate_trajectory.cpp
+  imu_step.cpp
   start_alignment.cpp
   marginalization.cpp
   odometry_costs.cpp
@@ -12,6 +14,7 @@ add_library(metroloc_odometry STATIC
   lio_estimator.cpp
   window_prior.cpp
   vio_costs.cpp
-  vio_estimator.cpp)
+  vio_estimator.cpp
+  imu_centric_fuser.cpp)
 target_include_directories(metroloc_odometry PUBLIC ${PROJECT_SOURCE_DIR}/pipeline)
 target_link_libraries(metroloc_odometry PUBLIC metroloc_lidar metroloc_imu metroloc_vision Eigen3::Eigen PRIVATE Ceres::ceres metroloc::geographiclib)

@@ -77,12 +77,6 @@ struct LineMatch {
   Eigen::Vector3d mu_imu, u_imu;
 };
 
-Eigen::Matrix<double, 6, 6> sqrtOf(const Eigen::Matrix<double, 6, 6>& info) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(0.5 * (info + info.transpose()));
-  const Eigen::Matrix<double, 6, 1> s = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  return s.asDiagonal() * es.eigenvectors().transpose();
-}
-
 }  // namespace
 
 struct LioEstimator::Impl {
@@ -200,10 +194,10 @@ struct LioEstimator::Impl {
     }
     for (auto& f : window)
       if (f->lidar && f->lidar->information.squaredNorm() > 0)
-        problem.AddResidualBlock(makePosePriorCost(f->lidar->T_world_imu, sqrtOf(f->lidar->information)), nullptr,
+        problem.AddResidualBlock(makePosePriorCost(f->lidar->T_world_imu, sqrtInformation(f->lidar->information)), nullptr,
                                  f->pose);
     if (posePrior)
-      problem.AddResidualBlock(makePosePriorCost(posePrior->T_world_imu, sqrtOf(posePrior->information)),
+      problem.AddResidualBlock(makePosePriorCost(posePrior->T_world_imu, sqrtInformation(posePrior->information)),
                                nullptr, window.back()->pose);
     ceres::Solver::Summary summary;
     ceres::Solve(solverOptions(config.max_iterations), &problem, &summary);
@@ -329,7 +323,7 @@ struct LioEstimator::Impl {
       costs.emplace_back(makeImuCost(b.pre.get(), b.g_world));
       factors.push_back({costs.back().get(), nullptr, {{a.pose, 0, true}, {a.sb, 0, false}, {b.pose, 1, true}, {b.sb, 1, false}}});
       if (a.lidar) {
-        costs.emplace_back(makePosePriorCost(a.lidar->T_world_imu, sqrtOf(a.lidar->information)));
+        costs.emplace_back(makePosePriorCost(a.lidar->T_world_imu, sqrtInformation(a.lidar->information)));
         factors.push_back({costs.back().get(), nullptr, {{a.pose, 0, true}}});
       }
       prior = marginalizeOldest(factors, b.pose, b.sb);

@@ -1,6 +1,7 @@
 #include "odometry/odometry_costs.h"
 
 #include "odometry/lidar_factors.h"
+#include "odometry/relative_pose_factor.h"
 #include "odometry/state_prior.h"
 
 namespace metroloc::odometry {
@@ -20,5 +21,9 @@ ceres::CostFunction* makePosePriorCost(const Eigen::Isometry3d& T0, const Eigen:
 }
 
 ceres::CostFunction* makeStatePriorCost(const StatePrior& prior) { return StatePriorFactor::Create(prior); }
+
+ceres::CostFunction* makeRelativePoseCost(const Eigen::Isometry3d& T_i_j, const Eigen::Matrix<double, 6, 6>& S) {
+  return RelativePoseFactor::Create(T_i_j, S);
+}
 
 }  // namespace metroloc::odometry

@@ -1,5 +1,5 @@
 #pragma once
-// The LIO's cost functions, built in their own translation units (odometry_costs.cpp and the
+// The odometry's cost functions (LIO and IMU odometry), built in their own translation units (odometry_costs.cpp and the
 // imu library) so that the autodiff instantiations compile in parallel and the estimator's file
 // does not pay for them. Each returns a new ceres::CostFunction (the caller owns it).
 #include <Eigen/Core>
@@ -26,6 +26,8 @@ ceres::CostFunction* makeLineCost(const Eigen::Vector3d& centre_world, const Eig
                                   const Eigen::Matrix3d& R_world_imu_guess, double sigma_offset_m, double sigma_angle_rad);
 ceres::CostFunction* makePosePriorCost(const Eigen::Isometry3d& T0, const Eigen::Matrix<double, 6, 6>& sqrt_information);
 ceres::CostFunction* makeStatePriorCost(const StatePrior& prior);
+// odometry/relative_pose_factor.h: two pose blocks [i, j].
+ceres::CostFunction* makeRelativePoseCost(const Eigen::Isometry3d& T_i_j, const Eigen::Matrix<double, 6, 6>& sqrt_information);
 ceres::CostFunction* makeImuCost(const imu::ImuPreintegrator* pre, const Eigen::Vector3d& g_world);
 
 }  // namespace metroloc::odometry

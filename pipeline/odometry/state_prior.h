@@ -6,6 +6,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 namespace metroloc::odometry {
@@ -58,6 +59,13 @@ inline Eigen::Matrix<double, 7, 6> poseTangentJacobian(const double* pose) {
   P.block<3, 3>(3, 3) = 0.5 * (w * Eigen::Matrix3d::Identity() - vx);
   P.block<1, 3>(6, 3) = -0.5 * v.transpose();
   return P;
+}
+
+// A square root S (S^T S = information) of a symmetric positive semi-definite 6x6 information.
+inline Eigen::Matrix<double, 6, 6> sqrtInformation(const Eigen::Matrix<double, 6, 6>& info) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(0.5 * (info + info.transpose()));
+  const Eigen::Matrix<double, 6, 1> s = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  return s.asDiagonal() * es.eigenvectors().transpose();
 }
 
 }  // namespace metroloc::odometry

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 #include "imu/imu_factor.h"  // makePoseManifold
@@ -100,6 +101,7 @@ struct VioEstimator::Impl {
   // Time spent de-skewing LiDAR frames since the last image: counted in the next image's times.
   double pendingLidarMs = 0.0, pendingLidarCpuMs = 0.0;
   VioDiagnostics lastDiag;
+  std::optional<LidarPoseConstraint> posePrior;  // for the next image (fused mode)
 
   Impl(const VioConfig& c, const imu::ImuNoise& n, const imu::EarthModel& e, const vision::PinholeCamera& cam,
        const Eigen::Isometry3d& Tc, const Eigen::Isometry3d& Tl)
@@ -206,6 +208,9 @@ struct VioEstimator::Impl {
       VFrame& b = *window[k];
       problem.AddResidualBlock(makeImuCost(b.pre.get(), b.g_world), nullptr, a.pose, a.sb, b.pose, b.sb);
     }
+    if (posePrior)
+      problem.AddResidualBlock(makePosePriorCost(posePrior->T_world_imu, sqrtInformation(posePrior->information)),
+                               nullptr, newest.pose);
     std::vector<Feature*> used;
     int factors = 0;
     for (auto& [id, ft] : features) {
@@ -399,6 +404,8 @@ void VioEstimator::addLidarFrame(double t_start_s, double t_end_s, const std::ve
   I.pendingLidarCpuMs += threadCpuMs() - cpu0;
 }
 
+void VioEstimator::setPosePrior(const LidarPoseConstraint& prior) { impl_->posePrior = prior; }
+
 std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vision::TrackedFrame& tf) {
   Impl& I = *impl_;
   const auto t0 = Clock::now();
@@ -463,6 +470,7 @@ std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vis
   const auto tSolve = Clock::now();
   const double cpuSolve = threadCpuMs();
   if (I.window.size() > 1) I.solve(f);
+  I.posePrior.reset();
   f.diag.time_solve_ms = msSince(tSolve);
   f.diag.cpu_solve_ms = threadCpuMs() - cpuSolve;
   f.diag.cpu_track_ms = tf.stats.cpu_ms;

@@ -12,7 +12,7 @@
 //      then also a prior on it), else triangulated once the anchor and the newest view are far
 //      enough apart; reprojection factors tie it to every later window frame that saw it;
 //   4. the window is solved: marginalization prior, IMU factors, reprojection factors (Cauchy
-//      loss), depth priors; features whose reprojection stays beyond `outlier_px` are removed;
+//      loss), depth priors, and in the fused mode the IMU odometry's prediction of the newest state; features whose reprojection stays beyond `outlier_px` are removed;
 //   5. when the window is full the oldest state is marginalised with the features anchored in it
 //      (window_prior.h), and it is output.
 // Its start is the same static alignment as the LIO's (the vehicle starts at rest): VINS-Mono's
@@ -92,6 +92,8 @@ class VioEstimator {
   // the IMU and kept, in the world frame, as the depth source of the next images.
   void addLidarFrame(double t_start_s, double t_end_s, const std::vector<Eigen::Vector3f>& points_lidar,
                      const std::vector<float>& t_rel_s);
+  // The IMU odometry's prediction for the next image's state (fused mode); used once.
+  void setPosePrior(const LidarPoseConstraint& prior);
   // One tracked image at t_s (IMU time). Returns the states that left the window (zero or one).
   std::vector<VioOutput> addImage(std::size_t image_index, const vision::TrackedFrame& frame);
   std::vector<VioOutput> flush();

@@ -9,16 +9,18 @@ using namespace metroloc;
 
 int main(int argc, char** argv) {
   const StageSpec spec{"odometry",
-                       "IMU-centric odometry: LiDAR-inertial (MetroLIO, mode lio: rail, edge and plane features) or visual-inertial (MetroVIO, mode vio: tracked points with LiDAR depth) in a sliding window",
-                       "ingest/ (imu, lidar, camera in vio mode, gnss for the start's origin and heading), ingest/rig.yaml",
-                       "odometry/: trajectory.tum frames.tum georef.json diagnostics.json rail_points.bin features.bin (vio: vio_diagnostics.json)"};
+                       "IMU-centric odometry: LiDAR-inertial (MetroLIO, mode lio: rail, edge and plane features) or visual-inertial (MetroVIO, mode vio: tracked points with LiDAR depth) in a sliding window, or both fused IMU-centrically (MetroLoc, mode fused)",
+                       "ingest/ (imu, lidar, camera in vio and fused mode, gnss for the start's origin and heading), ingest/rig.yaml",
+                       "odometry/: trajectory.tum frames.tum georef.json diagnostics.json rail_points.bin features.bin (vio, fused: vio_diagnostics.json)"};
   return runStage(argc, argv, spec, [](StageContext& ctx) {
     const std::string mode = ctx.stageConfig().getString("mode");
-    if (mode != "lio" && mode != "vio")
-      throw ConfigError("odometry.mode: '" + mode + "' is not available yet (lio or vio; fused comes with issue 8)");
+    if (mode != "lio" && mode != "vio" && mode != "fused")
+      throw ConfigError("odometry.mode: '" + mode + "' is not one of lio, vio, fused");
     ctx.requireStage("ingest");
     if (mode == "vio")
       runVisualInertialOdometry(ctx);
+    else if (mode == "fused")
+      runFusedOdometry(ctx);
     else
       runLidarInertialOdometry(ctx);
   });

@@ -1,18 +1,29 @@
 #pragma once
 // The odometry stage's work: reads the ingested run, feeds the estimator frame by frame, writes
-// the outputs into the stage folder. LIO mode in odometry_run.cpp, VIO mode in vio_run.cpp.
+// the outputs into the stage folder. LIO mode in odometry_run.cpp, VIO mode in vio_run.cpp, fused
+// mode (both, and the IMU-centric fusion) in fused_run.cpp.
 #include <filesystem>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "formats/ingest/reader.h"
 #include "formats/rig.h"
 #include "imu/imu_types.h"
+#include "odometry/lio_estimator.h"
+#include "odometry/vio_estimator.h"
 #include "odometry/start_alignment.h"
 #include "stagekit/stage.h"
+#include "vision/pinhole_camera.h"
+#include "vision/point_tracker.h"
 
 namespace metroloc {
 
 void runLidarInertialOdometry(StageContext& ctx);
 void runVisualInertialOdometry(StageContext& ctx);
+void runFusedOdometry(StageContext& ctx);
 
 // Shared by the modes.
 imu::ImuMeasurement measurementOf(const ImuSample& s);
@@ -20,5 +31,20 @@ imu::ImuMeasurement measurementOf(const ImuSample& s);
 // the IMU at rest (warns when not georeferenced). InputError naming imu.bin when it fails.
 odometry::StartAlignment alignRunStart(StageContext& ctx, const IngestReader& in, const Rig& rig, double t_state_s);
 void writeGeorefJson(const std::filesystem::path& file, const odometry::StartAlignment& start);
+// The odometry keys (ConfigError naming a bad one); range noise < 0 takes rig.yaml's.
+odometry::LioConfig lioConfigOf(const Config& c, const Rig& rig);
+odometry::VioConfig vioConfigOf(const Config& c);
+vision::PointTrackerConfig trackerConfigOf(const Config& c);
+vision::PinholeCamera pinholeOf(const CameraRig& cam);
+// Image i of the ingest decoded and tracked; nullopt (a warning the first time) when it cannot be
+// decoded or does not match the rig's camera size.
+std::optional<vision::TrackedFrame> trackIngestImage(StageContext& ctx, const IngestReader& in, std::size_t i,
+                                                     const vision::PinholeCamera& camera, vision::PointTracker& tracker,
+                                                     std::size_t& undecodable);
+// glibc keeps image-sized buffers on the heap (OpenCV's temporaries; docs/BENCHMARKS.md).
+void keepImageBuffersOnHeap();
+// vio_diagnostics.json: a column per VioDiagnostics field, the biases of each state.
+void writeVioDiagnostics(const std::filesystem::path& file, const std::vector<odometry::VioDiagnostics>& diag,
+                         const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& biases);
 
 }  // namespace metroloc

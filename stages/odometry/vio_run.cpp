@@ -28,7 +28,9 @@ namespace metroloc {
 
 namespace {
 
-odometry::VioConfig vioConfig(const Config& c) {
+}  // namespace
+
+odometry::VioConfig vioConfigOf(const Config& c) {
   odometry::VioConfig k;
   k.window_frames = c.getInt("vio.window_frames");
   k.pixel_sigma_px = c.getDouble("vio.pixel_sigma_px");
@@ -56,7 +58,7 @@ odometry::VioConfig vioConfig(const Config& c) {
   return k;
 }
 
-vision::PointTrackerConfig trackerConfig(const Config& c) {
+vision::PointTrackerConfig trackerConfigOf(const Config& c) {
   vision::PointTrackerConfig k;
   k.max_points = c.getInt("vio.max_points");
   k.min_distance_px = c.getDouble("vio.min_distance_px");
@@ -72,6 +74,39 @@ vision::PointTrackerConfig trackerConfig(const Config& c) {
   return k;
 }
 
+vision::PinholeCamera pinholeOf(const CameraRig& cam) {
+  vision::PinholeCamera camera;
+  camera.width_px = cam.width, camera.height_px = cam.height;
+  camera.fx = cam.intrinsics.fx, camera.fy = cam.intrinsics.fy, camera.cx = cam.intrinsics.cx, camera.cy = cam.intrinsics.cy;
+  camera.k1 = cam.distortion[0], camera.k2 = cam.distortion[1], camera.p1 = cam.distortion[2], camera.p2 = cam.distortion[3];
+  return camera;
+}
+
+std::optional<vision::TrackedFrame> trackIngestImage(StageContext& ctx, const IngestReader& in, std::size_t i,
+                                                     const vision::PinholeCamera& camera, vision::PointTracker& tracker,
+                                                     std::size_t& undecodable) {
+  const auto bytes = in.cameraImageBytes(i);
+  cv::Mat img;
+  const auto& e = in.cameraImages()[i];
+  if (e.encoding == ImageEncoding::kMono8) {
+    img = cv::Mat(static_cast<int>(e.height), static_cast<int>(e.width), CV_8UC1,
+                  const_cast<std::uint8_t*>(bytes.data()), e.step);
+  } else {
+    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<std::uint8_t*>(bytes.data()));
+    img = cv::imdecode(raw, cv::IMREAD_GRAYSCALE);
+  }
+  if (img.empty() || img.cols != camera.width_px || img.rows != camera.height_px) {
+    if (undecodable++ == 0)
+      ctx.warn((in.dir() / "camera.bin").string() + ": image " + std::to_string(i) + " " +
+               (img.empty() ? "could not be decoded" : "does not match rig.yaml camera.width/height") +
+               ", skipped (and any others like it)");
+    return std::nullopt;
+  }
+  return tracker.track({img.cols, img.rows, static_cast<int>(img.step), img.data}, e.t_s);
+}
+
+namespace {
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -80,28 +115,69 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-void runVisualInertialOdometry(StageContext& ctx) {
+void keepImageBuffersOnHeap() {
   // Image-sized buffers (OpenCV's per-call temporaries: corner detection, pyramids, CLAHE) are above
   // glibc's default mmap threshold, so every image would map fresh pages and fault them in; on
   // this VM that cost 30 ms per 2 MB buffer (measured, docs/BENCHMARKS.md). Keep them on the heap.
   mallopt(M_MMAP_THRESHOLD, 64 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
+}
+
+void writeVioDiagnostics(const fs::path& file, const std::vector<odometry::VioDiagnostics>& diag,
+                         const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& biases) {
+  nlohmann::json d;
+  auto col = [&](const char* name, auto get) {
+    nlohmann::json a = nlohmann::json::array();
+    for (std::size_t i = 0; i < diag.size(); ++i) a.push_back(get(diag[i], i));
+    d[name] = std::move(a);
+  };
+  using D = odometry::VioDiagnostics;
+  auto vec3 = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+  col("t_s", [](const D& x, std::size_t) { return x.t_s; });
+  col("image_index", [](const D& x, std::size_t) { return x.image_index; });
+  col("tracked", [](const D& x, std::size_t) { return x.tracked; });
+  col("detected", [](const D& x, std::size_t) { return x.detected; });
+  col("lost_flow", [](const D& x, std::size_t) { return x.lost_flow; });
+  col("lost_backtrack", [](const D& x, std::size_t) { return x.lost_backtrack; });
+  col("lost_ransac", [](const D& x, std::size_t) { return x.lost_ransac; });
+  col("too_few_tracked", [](const D& x, std::size_t) { return x.too_few_tracked; });
+  col("depth_associated", [](const D& x, std::size_t) { return x.depth_associated; });
+  col("features_used", [](const D& x, std::size_t) { return x.features_used; });
+  col("features_lidar_depth", [](const D& x, std::size_t) { return x.features_lidar_depth; });
+  col("reprojection_factors", [](const D& x, std::size_t) { return x.reprojection_factors; });
+  col("outliers_removed", [](const D& x, std::size_t) { return x.outliers_removed; });
+  col("reprojection_rms_px", [](const D& x, std::size_t) { return x.reprojection_rms_px; });
+  col("visually_constrained", [](const D& x, std::size_t) { return x.visually_constrained; });
+  col("iterations", [](const D& x, std::size_t) { return x.iterations; });
+  col("accel_bias_m_s2", [&](const D&, std::size_t i) { return vec3(biases[i].first); });
+  col("gyro_bias_rad_s", [&](const D&, std::size_t i) { return vec3(biases[i].second); });
+  col("time_track_ms", [](const D& x, std::size_t) { return x.time_track_ms; });
+  col("time_depth_ms", [](const D& x, std::size_t) { return x.time_depth_ms; });
+  col("time_solve_ms", [](const D& x, std::size_t) { return x.time_solve_ms; });
+  col("time_marginalize_ms", [](const D& x, std::size_t) { return x.time_marginalize_ms; });
+  col("time_total_ms", [](const D& x, std::size_t) { return x.time_total_ms; });
+  col("cpu_track_ms", [](const D& x, std::size_t) { return x.cpu_track_ms; });
+  col("cpu_depth_ms", [](const D& x, std::size_t) { return x.cpu_depth_ms; });
+  col("cpu_solve_ms", [](const D& x, std::size_t) { return x.cpu_solve_ms; });
+  col("cpu_total_ms", [](const D& x, std::size_t) { return x.cpu_total_ms; });
+  writeJsonFile(file, {{"frames", diag.size()}, {"columns", d}});
+}
+
+void runVisualInertialOdometry(StageContext& ctx) {
+  keepImageBuffersOnHeap();
   const fs::path ingestDir = ctx.runDir() / "ingest";
   const Rig rig = readRigFile(ingestDir / "rig.yaml");
   const IngestReader in(ingestDir);
   const Config& cfg = ctx.stageConfig();
-  const odometry::VioConfig config = vioConfig(cfg);
-  const vision::PointTrackerConfig trackCfg = trackerConfig(cfg);
+  const odometry::VioConfig config = vioConfigOf(cfg);
+  const vision::PointTrackerConfig trackCfg = trackerConfigOf(cfg);
   if (!rig.camera) throw InputError((ingestDir / "rig.yaml").string() + ": camera: missing (odometry.mode vio needs a camera)");
   const auto images = in.cameraImages();
   const auto imuAll = in.imu();
   if (images.empty()) throw InputError((ingestDir / "camera_index.bin").string() + ": no camera images (odometry.mode vio)");
   if (imuAll.size() < 2) throw InputError((ingestDir / "imu.bin").string() + ": fewer than two IMU samples");
   const CameraRig& cam = *rig.camera;
-  vision::PinholeCamera camera;
-  camera.width_px = cam.width, camera.height_px = cam.height;
-  camera.fx = cam.intrinsics.fx, camera.fy = cam.intrinsics.fy, camera.cx = cam.intrinsics.cx, camera.cy = cam.intrinsics.cy;
-  camera.k1 = cam.distortion[0], camera.k2 = cam.distortion[1], camera.p1 = cam.distortion[2], camera.p2 = cam.distortion[3];
+  const vision::PinholeCamera camera = pinholeOf(cam);
 
   // The first image after the first IMU sample (times in ingest are IMU time: stamp + time offset).
   std::size_t first = 0;
@@ -171,26 +247,9 @@ void runVisualInertialOdometry(StageContext& ctx) {
       ++nextFrame;
     }
     if (!feedImu(t)) break;  // the IMU ends before this image
-    const auto bytes = in.cameraImageBytes(i);
-    cv::Mat img;
-    const auto& e = images[i];
-    if (e.encoding == ImageEncoding::kMono8) {
-      img = cv::Mat(static_cast<int>(e.height), static_cast<int>(e.width), CV_8UC1,
-                    const_cast<std::uint8_t*>(bytes.data()), e.step);
-    } else {
-      const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<std::uint8_t*>(bytes.data()));
-      img = cv::imdecode(raw, cv::IMREAD_GRAYSCALE);
-    }
-    if (img.empty() || img.cols != camera.width_px || img.rows != camera.height_px) {
-      if (undecodable++ == 0)
-        ctx.warn((ingestDir / "camera.bin").string() + ": image " + std::to_string(i) + " " +
-                 (img.empty() ? "could not be decoded" : "does not match rig.yaml camera.width/height") +
-                 ", skipped (and any others like it)");
-      continue;
-    }
-    const vision::TrackedFrame tf =
-        tracker.track({img.cols, img.rows, static_cast<int>(img.step), img.data}, t);
-    emit(vio.addImage(i, tf));
+    const auto tf = trackIngestImage(ctx, in, i, camera, tracker, undecodable);
+    if (!tf) continue;
+    emit(vio.addImage(i, *tf));
     progress.update(i - first + 1);
   }
   emit(vio.flush());
@@ -219,42 +278,7 @@ void runVisualInertialOdometry(StageContext& ctx) {
       cols[k] = nlohmann::json::array();
     writeJsonFile(out / "diagnostics.json", {{"frames", 0}, {"columns", cols}});
   }
-  nlohmann::json d;
-  auto col = [&](const char* name, auto get) {
-    nlohmann::json a = nlohmann::json::array();
-    for (std::size_t i = 0; i < diag.size(); ++i) a.push_back(get(diag[i], i));
-    d[name] = std::move(a);
-  };
-  using D = odometry::VioDiagnostics;
-  auto vec3 = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
-  col("t_s", [](const D& x, std::size_t) { return x.t_s; });
-  col("image_index", [](const D& x, std::size_t) { return x.image_index; });
-  col("tracked", [](const D& x, std::size_t) { return x.tracked; });
-  col("detected", [](const D& x, std::size_t) { return x.detected; });
-  col("lost_flow", [](const D& x, std::size_t) { return x.lost_flow; });
-  col("lost_backtrack", [](const D& x, std::size_t) { return x.lost_backtrack; });
-  col("lost_ransac", [](const D& x, std::size_t) { return x.lost_ransac; });
-  col("too_few_tracked", [](const D& x, std::size_t) { return x.too_few_tracked; });
-  col("depth_associated", [](const D& x, std::size_t) { return x.depth_associated; });
-  col("features_used", [](const D& x, std::size_t) { return x.features_used; });
-  col("features_lidar_depth", [](const D& x, std::size_t) { return x.features_lidar_depth; });
-  col("reprojection_factors", [](const D& x, std::size_t) { return x.reprojection_factors; });
-  col("outliers_removed", [](const D& x, std::size_t) { return x.outliers_removed; });
-  col("reprojection_rms_px", [](const D& x, std::size_t) { return x.reprojection_rms_px; });
-  col("visually_constrained", [](const D& x, std::size_t) { return x.visually_constrained; });
-  col("iterations", [](const D& x, std::size_t) { return x.iterations; });
-  col("accel_bias_m_s2", [&](const D&, std::size_t i) { return vec3(biases[i].first); });
-  col("gyro_bias_rad_s", [&](const D&, std::size_t i) { return vec3(biases[i].second); });
-  col("time_track_ms", [](const D& x, std::size_t) { return x.time_track_ms; });
-  col("time_depth_ms", [](const D& x, std::size_t) { return x.time_depth_ms; });
-  col("time_solve_ms", [](const D& x, std::size_t) { return x.time_solve_ms; });
-  col("time_marginalize_ms", [](const D& x, std::size_t) { return x.time_marginalize_ms; });
-  col("time_total_ms", [](const D& x, std::size_t) { return x.time_total_ms; });
-  col("cpu_track_ms", [](const D& x, std::size_t) { return x.cpu_track_ms; });
-  col("cpu_depth_ms", [](const D& x, std::size_t) { return x.cpu_depth_ms; });
-  col("cpu_solve_ms", [](const D& x, std::size_t) { return x.cpu_solve_ms; });
-  col("cpu_total_ms", [](const D& x, std::size_t) { return x.cpu_total_ms; });
-  writeJsonFile(out / "vio_diagnostics.json", {{"frames", diag.size()}, {"columns", d}});
+  writeVioDiagnostics(out / "vio_diagnostics.json", diag, biases);
 
   std::vector<double> total, cpu;
   std::size_t weak = 0, withDepth = 0;

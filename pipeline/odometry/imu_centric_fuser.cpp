@@ -1,0 +1,276 @@
+#include "odometry/imu_centric_fuser.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+
+#include "imu/imu_factor.h"  // makePoseManifold
+#include "imu/imu_preintegrator.h"
+#include "odometry/imu_step.h"
+#include "odometry/odometry_costs.h"
+#include "odometry/state_blocks.h"
+#include "odometry/state_prior.h"
+#include "odometry/window_prior.h"
+
+namespace metroloc::odometry {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+struct Node : StateBlocks {
+  std::unique_ptr<imu::ImuPreintegrator> pre;  // from the previous node to this one
+  Eigen::Vector3d g_world = Eigen::Vector3d(0, 0, -9.80665);
+  std::vector<imu::ImuMeasurement> imu;        // Earth rate removed, from the previous node
+  std::vector<RelativePoseConstraint> constraints;  // ending here
+  FusedDiagnostics diag;
+};
+
+// Covariance of a pose from its information ([position, rotation]); directions without
+// information get a variance of 1e4 (100 m, 100 rad: none).
+Matrix6d covarianceOf(const Matrix6d& information) {
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (information + information.transpose()));
+  Eigen::Matrix<double, 6, 1> var;
+  for (int i = 0; i < 6; ++i) var[i] = 1.0 / std::max(es.eigenvalues()[i], 1e-4);
+  return es.eigenvectors() * var.asDiagonal() * es.eigenvectors().transpose();
+}
+
+Matrix6d informationOf(const Matrix6d& covariance) {
+  const Matrix6d S = 0.5 * (covariance + covariance.transpose());
+  Matrix6d info = S.ldlt().solve(Matrix6d::Identity());
+  return 0.5 * (info + info.transpose());
+}
+
+}  // namespace
+
+RelativePoseConstraint relativeFromAbsolute(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_i,
+                                            const Matrix6d& H_i, double t_j_s, const Eigen::Isometry3d& T_j,
+                                            const Matrix6d& H_j, double floor_m, double floor_rad) {
+  RelativePoseConstraint c;
+  c.sensor = sensor;
+  c.t_from_s = t_i_s, c.t_to_s = t_j_s;
+  c.T_from_to = T_i.inverse() * T_j;
+  // The residual's translation is in frame i, its rotation in frame j (relative_pose_factor.h):
+  // a world-frame error of either pose maps by R_i^T (translation) and R_j^T (rotation). The lever
+  // of frame i's rotation error on the translation is left out (a mrad over the 0.5 m between two
+  // frames is half a millimetre, and the tilt that the LiDAR leaves to gravity would otherwise
+  // spoil the vertical).
+  Matrix6d A = Matrix6d::Zero();
+  A.topLeftCorner<3, 3>() = T_i.linear().transpose();
+  A.bottomRightCorner<3, 3>() = T_j.linear().transpose();
+  Matrix6d cov = A * (covarianceOf(H_i) + covarianceOf(H_j)) * A.transpose();
+  Eigen::Matrix<double, 6, 1> floorVar;
+  floorVar << floor_m * floor_m, floor_m * floor_m, floor_m * floor_m, floor_rad * floor_rad, floor_rad * floor_rad,
+      floor_rad * floor_rad;
+  cov += floorVar.asDiagonal();
+  c.information = informationOf(cov);
+  return c;
+}
+
+RelativePoseConstraint relativeWithSigmas(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_i,
+                                          double t_j_s, const Eigen::Isometry3d& T_j, double sigma_m, double sigma_rad) {
+  RelativePoseConstraint c;
+  c.sensor = sensor;
+  c.t_from_s = t_i_s, c.t_to_s = t_j_s;
+  c.T_from_to = T_i.inverse() * T_j;
+  Eigen::Matrix<double, 6, 1> info;
+  const double ip = 1.0 / (sigma_m * sigma_m), ir = 1.0 / (sigma_rad * sigma_rad);
+  info << ip, ip, ip, ir, ir, ir;
+  c.information = info.asDiagonal();
+  return c;
+}
+
+struct ImuCentricFuser::Impl {
+  FusedConfig config;
+  imu::ImuNoise noise;
+  imu::EarthModel earth;
+  std::vector<imu::ImuMeasurement> imu;  // raw, from the newest node on
+  std::deque<std::unique_ptr<Node>> window;
+  MarginalPrior prior;
+
+  Impl(const FusedConfig& c, const imu::ImuNoise& n, const imu::EarthModel& e) : config(c), noise(n), earth(e) {}
+
+  Node* nodeAt(double t_s) {
+    for (auto& n : window)
+      if (std::abs(n->t_s - t_s) < 1e-6) return n.get();
+    return nullptr;
+  }
+
+  std::vector<double*> priorBlocks() const {
+    std::vector<double*> blocks;
+    for (const auto& b : prior.blocks) blocks.push_back(b.values);
+    return blocks;
+  }
+
+  int solve() {
+    ceres::Problem problem;
+    for (auto& n : window) {
+      problem.AddParameterBlock(n->pose, 7, imu::makePoseManifold());
+      problem.AddParameterBlock(n->sb, 9);
+    }
+    if (!prior.empty()) problem.AddResidualBlock(makeMarginalPriorCost(prior), nullptr, priorBlocks());
+    for (std::size_t k = 1; k < window.size(); ++k) {
+      Node& a = *window[k - 1];
+      Node& b = *window[k];
+      problem.AddResidualBlock(makeImuCost(b.pre.get(), b.g_world), nullptr, a.pose, a.sb, b.pose, b.sb);
+      for (const auto& c : b.constraints)
+        if (Node* from = nodeAt(c.t_from_s))
+          problem.AddResidualBlock(makeRelativePoseCost(c.T_from_to, sqrtInformation(c.information)), nullptr,
+                                   from->pose, b.pose);
+    }
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;  // a chain of states: banded
+    options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    options.max_num_iterations = config.max_iterations;
+    options.num_threads = 1;
+    options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    return static_cast<int>(summary.iterations.size());
+  }
+
+  void repropagateIfNeeded() {
+    for (std::size_t k = 1; k < window.size(); ++k) {
+      Node& a = *window[k - 1];
+      Node& b = *window[k];
+      const Eigen::Vector3d ba(a.sb[3], a.sb[4], a.sb[5]), bg(a.sb[6], a.sb[7], a.sb[8]);
+      if ((ba - b.pre->accelBias()).norm() > 0.02 || (bg - b.pre->gyroBias()).norm() > 2e-4) b.pre->repropagate(ba, bg);
+    }
+  }
+
+  FusedOutput output(Node& n) {
+    FusedOutput o;
+    o.state = n.state();
+    o.diagnostics = n.diag;
+    o.imu_from_previous = std::move(n.imu);
+    return o;
+  }
+
+  std::vector<FusedOutput> marginalizeIfFull() {
+    std::vector<FusedOutput> out;
+    while (static_cast<int>(window.size()) > std::max(2, config.window_states)) {
+      const auto t0 = Clock::now();
+      Node& a = *window[0];
+      std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+      std::vector<MarginalizationFactor> factors;
+      if (!prior.empty()) {
+        costs.emplace_back(makeMarginalPriorCost(prior));
+        factors.push_back({costs.back().get(), nullptr, priorBlocks()});
+      }
+      Node& b = *window[1];
+      costs.emplace_back(makeImuCost(b.pre.get(), b.g_world));
+      factors.push_back({costs.back().get(), nullptr, {a.pose, a.sb, b.pose, b.sb}});
+      for (std::size_t k = 1; k < window.size(); ++k)
+        for (const auto& c : window[k]->constraints)
+          if (std::abs(c.t_from_s - a.t_s) < 1e-6) {
+            costs.emplace_back(makeRelativePoseCost(c.T_from_to, sqrtInformation(c.information)));
+            factors.push_back({costs.back().get(), nullptr, {a.pose, window[k]->pose}});
+          }
+      prior = marginalize(factors, {a.pose, a.sb});
+      for (std::size_t k = 1; k < window.size(); ++k) {
+        auto& cs = window[k]->constraints;
+        cs.erase(std::remove_if(cs.begin(), cs.end(),
+                                [&](const RelativePoseConstraint& c) { return std::abs(c.t_from_s - a.t_s) < 1e-6; }),
+                 cs.end());
+      }
+      window[1]->diag.time_marginalize_ms += msSince(t0);
+      out.push_back(output(a));
+      window.pop_front();
+    }
+    return out;
+  }
+};
+
+ImuCentricFuser::ImuCentricFuser(const FusedConfig& config, const imu::ImuNoise& noise, const imu::EarthModel& earth)
+    : impl_(new Impl(config, noise, earth)) {}
+
+ImuCentricFuser::~ImuCentricFuser() = default;
+
+void ImuCentricFuser::initialize(const ImuState& start, const StateSigmas& s) {
+  auto n = std::make_unique<Node>();
+  n->setState(start);
+  n->diag.t_s = start.t_s;
+  StatePrior sp;
+  std::copy(n->pose, n->pose + 7, sp.pose0);
+  std::copy(n->sb, n->sb + 9, sp.sb0);
+  Vector15d sig;
+  sig << s.position_m, s.position_m, s.position_m, s.roll_pitch_rad, s.roll_pitch_rad, s.yaw_rad, s.velocity_m_s,
+      s.velocity_m_s, s.velocity_m_s, s.accel_bias_m_s2, s.accel_bias_m_s2, s.accel_bias_m_s2, s.gyro_bias_rad_s,
+      s.gyro_bias_rad_s, s.gyro_bias_rad_s;
+  sp.J0 = sig.cwiseInverse().asDiagonal();
+  impl_->window.clear();
+  impl_->prior = marginalPriorOf(sp, n->pose, n->sb);
+  impl_->window.push_back(std::move(n));
+}
+
+void ImuCentricFuser::addImu(const imu::ImuMeasurement& m) {
+  if (!impl_->imu.empty() && m.t_s <= impl_->imu.back().t_s) return;
+  impl_->imu.push_back(m);
+}
+
+std::vector<FusedOutput> ImuCentricFuser::addState(double t_s, const std::vector<RelativePoseConstraint>& constraints) {
+  Impl& I = *impl_;
+  const Node& last = *I.window.back();
+  if (t_s <= last.t_s + 1e-9) return {};
+  const auto t0 = Clock::now();
+  ImuStep step = imuStep(I.imu, I.earth, I.noise, last.state(), t_s);
+  auto n = std::make_unique<Node>();
+  n->setState(step.predicted);
+  n->pre = std::move(step.preintegrator);
+  n->g_world = step.g_world;
+  n->imu = std::move(step.slice);
+  n->diag.t_s = t_s;
+  for (const auto& c : constraints)
+    if (std::abs(c.t_to_s - t_s) < 1e-6 && I.nodeAt(c.t_from_s)) {
+      n->constraints.push_back(c);
+      n->diag.sensors |= c.sensor;
+    }
+  Node& fresh = *n;
+  I.window.push_back(std::move(n));
+  fresh.diag.iterations = I.solve();
+  I.repropagateIfNeeded();
+  fresh.diag.time_solve_ms = msSince(t0);
+  // Raw IMU before the newest node is no longer needed (predictions start there).
+  auto keep = std::lower_bound(I.imu.begin(), I.imu.end(), t_s,
+                               [](const imu::ImuMeasurement& m, double t) { return m.t_s < t; });
+  if (keep != I.imu.begin()) I.imu.erase(I.imu.begin(), keep - 1);
+  return I.marginalizeIfFull();
+}
+
+std::vector<FusedOutput> ImuCentricFuser::flush() {
+  std::vector<FusedOutput> out;
+  for (auto& n : impl_->window) out.push_back(impl_->output(*n));
+  impl_->window.clear();
+  return out;
+}
+
+ImuState ImuCentricFuser::newest() const { return impl_->window.back()->state(); }
+
+ImuPrediction ImuCentricFuser::predict(double t_s) const {
+  const Impl& I = *impl_;
+  const ImuState from = I.window.back()->state();
+  ImuPrediction p;
+  p.t_from_s = from.t_s;
+  if (t_s <= from.t_s) {
+    p.state = from;
+    return p;
+  }
+  const ImuStep step = imuStep(I.imu, I.earth, I.noise, from, t_s);
+  p.state = step.predicted;
+  // Preintegration covariance of [dtheta (right, frame j), dv, dp (frame i)] to the world frame,
+  // plus the newest state's velocity uncertainty over the interval.
+  const Eigen::Matrix<double, 9, 9>& C = step.preintegrator->covariance();
+  const Eigen::Matrix3d Ri = from.T_world_imu.linear(), Rj = p.state.T_world_imu.linear();
+  const double dt = t_s - from.t_s, sv = I.config.prediction_velocity_sigma_m_s * dt;
+  p.covariance.topLeftCorner<3, 3>() = Ri * C.block<3, 3>(6, 6) * Ri.transpose() + sv * sv * Eigen::Matrix3d::Identity();
+  p.covariance.bottomRightCorner<3, 3>() = Rj * C.block<3, 3>(0, 0) * Rj.transpose();
+  p.covariance.topRightCorner<3, 3>() = Ri * C.block<3, 3>(6, 0) * Rj.transpose();
+  p.covariance.bottomLeftCorner<3, 3>() = p.covariance.topRightCorner<3, 3>().transpose();
+  return p;
+}
+
+}  // namespace metroloc::odometry

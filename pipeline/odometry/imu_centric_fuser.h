@@ -1,0 +1,110 @@
+#pragma once
+// The IMU odometry of the fused mode (MetroLoc, section IV.A, equation 3): IMU-centric. A fixed-lag
+// sliding window over IMU states (equation 1: T_world_imu, v_world, accelerometer and gyroscope
+// biases) at the LiDAR frame ends, joined by IMU preintegration factors (equation 2), with a
+// marginalization prior (E_m, odometry/window_prior.h). LIO and VIO are not trusted globally: each
+// delivers relative-pose constraints (e_LIO, e_VIO) with covariances (W_ij) between two states,
+// which correct the IMU's biases and drift; where neither delivers one, the IMU alone carries the
+// states. predict() is the IMU propagation from the newest state (the IMU-rate pose), which the
+// stage feeds back to LIO and VIO as their prior for the next frame (equation 8's e_imuodom).
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "imu/earth_model.h"
+#include "imu/imu_types.h"
+#include "odometry/lio_estimator.h"  // ImuState, StateSigmas, LidarPoseConstraint
+
+namespace metroloc::odometry {
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+struct FusedConfig {
+  int window_states = 10;  // states (LiDAR frame ends) in the window: 1 s at 10 Hz
+  int max_iterations = 6;
+  // Added to the LIO relative constraint's covariance (metres, radians): what the LiDAR's own
+  // information does not know (the map's error between two frames).
+  double lio_sigma_floor_m = 0.002;
+  double lio_sigma_floor_rad = 0.0005;
+  // The VIO's relative constraint: sigma = base + share of the distance travelled (translation,
+  // each axis), and a rotation sigma per axis.
+  double vio_sigma_m = 0.005;
+  double vio_sigma_per_m = 0.01;
+  double vio_sigma_rad = 0.002;
+  // The prediction's uncertainty from the newest state's velocity, metres per second.
+  double prediction_velocity_sigma_m_s = 0.02;
+};
+
+// Which sensors constrained a state (besides the IMU, which always does).
+enum SensorBits : std::uint8_t { kSensorLio = 1, kSensorVio = 2 };
+
+// A relative-pose measurement between the states at t_from_s and t_to_s: T_from_to =
+// T_world_from^-1 T_world_to, information in [translation in the from frame (1/m^2), rotation
+// (right perturbation, in the to frame, 1/rad^2)] (odometry/relative_pose_factor.h).
+struct RelativePoseConstraint {
+  std::uint8_t sensor = 0;  // a SensorBits value
+  double t_from_s = 0.0, t_to_s = 0.0;
+  Eigen::Isometry3d T_from_to = Eigen::Isometry3d::Identity();
+  Matrix6d information = Matrix6d::Zero();
+};
+
+// From two absolute poses with their information ([position world, rotation world left
+// perturbation]; may be rank-deficient: degenerate directions carry none): their covariances
+// (plus the floor) mapped to the relative motion and summed.
+RelativePoseConstraint relativeFromAbsolute(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_world_i,
+                                            const Matrix6d& information_i, double t_j_s,
+                                            const Eigen::Isometry3d& T_world_j, const Matrix6d& information_j,
+                                            double floor_sigma_m, double floor_sigma_rad);
+// From two poses with a fixed translation and rotation sigma per axis.
+RelativePoseConstraint relativeWithSigmas(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_world_i,
+                                          double t_j_s, const Eigen::Isometry3d& T_world_j, double sigma_m,
+                                          double sigma_rad);
+
+struct FusedDiagnostics {
+  double t_s = 0.0;
+  std::uint8_t sensors = 0;  // SensorBits of the constraints that ended at this state
+  int iterations = 0;
+  double time_solve_ms = 0.0, time_marginalize_ms = 0.0;
+};
+
+struct FusedOutput {
+  ImuState state;
+  FusedDiagnostics diagnostics;
+  std::vector<imu::ImuMeasurement> imu_from_previous;  // Earth rate removed, ends interpolated
+};
+
+// The IMU prediction of the state at a time, with the covariance of its pose ([position world,
+// rotation world left perturbation]) relative to the newest window state.
+struct ImuPrediction {
+  ImuState state;
+  Matrix6d covariance = Matrix6d::Zero();
+  double t_from_s = 0.0;  // the newest window state's time
+};
+
+class ImuCentricFuser {
+ public:
+  ImuCentricFuser(const FusedConfig& config, const imu::ImuNoise& noise, const imu::EarthModel& earth);
+  ~ImuCentricFuser();
+
+  void initialize(const ImuState& start, const StateSigmas& sigmas);
+  // Raw IMU readings in time order; they must reach each new state's time before it is added.
+  void addImu(const imu::ImuMeasurement& m);
+  // A new state at t_s (after the newest), predicted by the IMU, with the constraints that end at
+  // it (each from a state still in the window; others are ignored). Solves the window; returns
+  // the states that left it (zero or one).
+  std::vector<FusedOutput> addState(double t_s, const std::vector<RelativePoseConstraint>& constraints);
+  std::vector<FusedOutput> flush();
+
+  // The newest window state (after the last solve) and the IMU propagation from it to t_s.
+  ImuState newest() const;
+  ImuPrediction predict(double t_s) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace metroloc::odometry
