@@ -1,0 +1,100 @@
+// The IMU odometry of the fused mode (odometry/imu_centric_fuser.h) on the simulated test line:
+// with relative-pose constraints from the true motion it follows the truth and finds an
+// accelerometer bias the IMU alone cannot; without them (a stretch no sensor constrains) it still
+// gives a state at every time, carried by the IMU; its prediction is the IMU propagation.
+#include <gtest/gtest.h>
+
+#include "imu/imu_fixture.h"
+#include "odometry/imu_centric_fuser.h"
+
+namespace metroloc::odometry {
+namespace {
+
+Eigen::Isometry3d truePose(const imu::testing::ImuRun& run, double t) {
+  const sim::BodyState s = run.traj.at(t);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = s.R_world_imu;
+  T.translation() = s.p_world_imu;
+  return T;
+}
+
+struct FuserRun {
+  std::vector<FusedOutput> out;
+  double final_position_error_m = 0.0;
+};
+
+// 20 s at speed through the curve; states at 10 Hz; constraints between consecutive states except
+// in [gap0, gap1).
+FuserRun runFuser(bool constraints, double gap0 = 1e9, double gap1 = 1e9) {
+  imu::testing::ImuRun run;
+  const imu::EarthModel earth(30.5, 114.3, 20.0, false, false);
+  const Eigen::Vector3d accelBias(0.03, -0.02, 0.01);
+  std::vector<imu::ImuMeasurement> imu = run.readings(19.9, 40.1);
+  for (auto& m : imu) m.accel_m_s2 += accelBias;
+  ImuCentricFuser fuser(FusedConfig{}, imu::ImuNoise{}, earth);
+  ImuState start;
+  start.t_s = 20.0;
+  start.T_world_imu = truePose(run, 20.0);
+  start.v_world = run.traj.at(20.0).v_world;
+  StateSigmas sig;
+  sig.accel_bias_m_s2 = 0.05;
+  fuser.initialize(start, sig);
+  for (const auto& m : imu) fuser.addImu(m);
+  FuserRun r;
+  for (int k = 1; k <= 200; ++k) {
+    const double t0 = 20.0 + 0.1 * (k - 1), t1 = 20.0 + 0.1 * k;
+    std::vector<RelativePoseConstraint> cs;
+    if (constraints && !(t1 > gap0 && t1 <= gap1))
+      cs.push_back(relativeWithSigmas(kSensorLio, t0, truePose(run, t0), t1, truePose(run, t1), 0.002, 0.0005));
+    if (k == 100) {
+      const ImuPrediction p = fuser.predict(t1);
+      EXPECT_NEAR(p.state.t_s, t1, 1e-9);
+      EXPECT_GT(p.covariance(0, 0), 0.0);
+    }
+    for (auto& o : fuser.addState(t1, cs)) r.out.push_back(std::move(o));
+  }
+  for (auto& o : fuser.flush()) r.out.push_back(std::move(o));
+  r.final_position_error_m = (r.out.back().state.T_world_imu.translation() - truePose(run, 40.0).translation()).norm();
+  return r;
+}
+
+TEST(ImuCentricFuser, RelativeConstraintsCorrectTheImuAndItsBias) {
+  const FuserRun fused = runFuser(true);
+  const FuserRun imuOnly = runFuser(false);
+  ASSERT_EQ(fused.out.size(), 201u);  // the start and every state
+  EXPECT_LT(fused.final_position_error_m, 0.05);
+  EXPECT_GT(imuOnly.final_position_error_m, 10 * fused.final_position_error_m);
+  // The accelerometer bias (0.03, -0.02, 0.01) is found: the horizontal parts well (the vertical
+  // trades against gravity's model); the gyro bias stays near zero.
+  const ImuState& s = fused.out.back().state;
+  EXPECT_NEAR(s.accel_bias.x(), 0.03, 0.01);
+  EXPECT_NEAR(s.accel_bias.y(), -0.02, 0.01);
+  EXPECT_LT(s.gyro_bias.norm(), 1e-4);
+  for (std::size_t i = 1; i < fused.out.size(); ++i) EXPECT_EQ(fused.out[i].diagnostics.sensors, kSensorLio);
+}
+
+TEST(ImuCentricFuser, AStretchWithoutConstraintsIsCarriedByTheImu) {
+  const FuserRun r = runFuser(true, 27.95, 30.95);
+  ASSERT_EQ(r.out.size(), 201u);
+  int unconstrained = 0;
+  for (const auto& o : r.out) unconstrained += o.diagnostics.sensors == 0;
+  EXPECT_EQ(unconstrained, 1 + 30);  // the start and the 3 s gap
+  EXPECT_LT(r.final_position_error_m, 0.1);
+}
+
+TEST(ImuCentricFuser, RelativeConstraintFromAbsolutePosesKeepsOnlyWhatTheyKnow) {
+  // Two poses known well except along x (degenerate): the relative constraint knows y and z
+  // about as well, and x hardly at all.
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  H.diagonal() << 0.0, 1e6, 1e6, 1e6, 1e6, 1e6;
+  Eigen::Isometry3d Ti = Eigen::Isometry3d::Identity(), Tj = Eigen::Isometry3d::Identity();
+  Tj.translation() = Eigen::Vector3d(0.5, 0.0, 0.0);
+  const RelativePoseConstraint c = relativeFromAbsolute(kSensorLio, 0.0, Ti, H, 0.1, Tj, H, 0.001, 0.0005);
+  EXPECT_NEAR(c.T_from_to.translation().x(), 0.5, 1e-12);
+  EXPECT_LT(c.information(0, 0), 1.0);
+  EXPECT_GT(c.information(1, 1), 1e5 / 2.5);
+  EXPECT_LT(c.information(1, 1), 1e6 / 2);
+}
+
+}  // namespace
+}  // namespace metroloc::odometry
