@@ -123,16 +123,19 @@ odometry:
     lidar_depth_sigma_m: 0.05
     lidar_depth_sigma_rel: 0.01
   # The IMU odometry of the fused mode (odometry/imu_centric_fuser.h): its window of states at the
-  # LiDAR frame ends and iterations; the LIO relative constraint's covariance floor (metres,
-  # radians) added to what its LiDAR information gives; the VIO relative constraint's sigmas
+  # LiDAR frame ends and iterations; the LIO relative constraint's covariance: this share of the
+  # two frames' LiDAR pose covariances summed (consecutive frames share the map's error, which
+  # cancels in their relative motion; docs/ODOMETRY.md), plus a floor (metres, radians); the VIO
+  # relative constraint's sigmas
   # (translation: vio_sigma_m + vio_sigma_per_m x distance travelled, per axis; rotation, radians);
   # the velocity sigma of the IMU prediction fed back to LIO and VIO (feedback: whether it is);
   # how long past a LiDAR frame the fusion waits for the VIO (seconds; after that, without it).
   fused:
     window_states: 10
     max_iterations: 6
-    lio_sigma_floor_m: 0.002
-    lio_sigma_floor_rad: 0.0005
+    lio_relative_variance_share: 0.01
+    lio_sigma_floor_m: 0.0001
+    lio_sigma_floor_rad: 0.00002
     vio_sigma_m: 0.005
     vio_sigma_per_m: 0.01
     vio_sigma_rad: 0.002

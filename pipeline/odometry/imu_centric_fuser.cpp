@@ -31,11 +31,11 @@ struct Node : StateBlocks {
 };
 
 // Covariance of a pose from its information ([position, rotation]); directions without
-// information get a variance of 1e4 (100 m, 100 rad: none).
+// information get a variance of 1e6 (1 km, 1000 rad: none, also after scaling).
 Matrix6d covarianceOf(const Matrix6d& information) {
   Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (information + information.transpose()));
   Eigen::Matrix<double, 6, 1> var;
-  for (int i = 0; i < 6; ++i) var[i] = 1.0 / std::max(es.eigenvalues()[i], 1e-4);
+  for (int i = 0; i < 6; ++i) var[i] = es.eigenvalues()[i] > 1e-4 ? 1.0 / es.eigenvalues()[i] : 1e6;
   return es.eigenvectors() * var.asDiagonal() * es.eigenvectors().transpose();
 }
 
@@ -49,7 +49,7 @@ Matrix6d informationOf(const Matrix6d& covariance) {
 
 RelativePoseConstraint relativeFromAbsolute(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_i,
                                             const Matrix6d& H_i, double t_j_s, const Eigen::Isometry3d& T_j,
-                                            const Matrix6d& H_j, double floor_m, double floor_rad) {
+                                            const Matrix6d& H_j, double share, double floor_m, double floor_rad) {
   RelativePoseConstraint c;
   c.sensor = sensor;
   c.t_from_s = t_i_s, c.t_to_s = t_j_s;
@@ -62,7 +62,7 @@ RelativePoseConstraint relativeFromAbsolute(std::uint8_t sensor, double t_i_s, c
   Matrix6d A = Matrix6d::Zero();
   A.topLeftCorner<3, 3>() = T_i.linear().transpose();
   A.bottomRightCorner<3, 3>() = T_j.linear().transpose();
-  Matrix6d cov = A * (covarianceOf(H_i) + covarianceOf(H_j)) * A.transpose();
+  Matrix6d cov = share * A * (covarianceOf(H_i) + covarianceOf(H_j)) * A.transpose();
   Eigen::Matrix<double, 6, 1> floorVar;
   floorVar << floor_m * floor_m, floor_m * floor_m, floor_m * floor_m, floor_rad * floor_rad, floor_rad * floor_rad,
       floor_rad * floor_rad;

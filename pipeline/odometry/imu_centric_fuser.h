@@ -25,10 +25,13 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 struct FusedConfig {
   int window_states = 10;  // states (LiDAR frame ends) in the window: 1 s at 10 Hz
   int max_iterations = 6;
-  // Added to the LIO relative constraint's covariance (metres, radians): what the LiDAR's own
-  // information does not know (the map's error between two frames).
-  double lio_sigma_floor_m = 0.002;
-  double lio_sigma_floor_rad = 0.0005;
+  // The LIO relative constraint's covariance: this share of the sum of the two frames' LiDAR pose
+  // covariances (consecutive frames are registered to the same map, and most of their error is
+  // that map's, common to both: it cancels in their relative motion), plus a floor (metres,
+  // radians) for what the LiDAR's own information does not know.
+  double lio_relative_variance_share = 0.01;
+  double lio_sigma_floor_m = 0.0001;
+  double lio_sigma_floor_rad = 0.00002;
   // The VIO's relative constraint: sigma = base + share of the distance travelled (translation,
   // each axis), and a rotation sigma per axis.
   double vio_sigma_m = 0.005;
@@ -53,11 +56,11 @@ struct RelativePoseConstraint {
 
 // From two absolute poses with their information ([position world, rotation world left
 // perturbation]; may be rank-deficient: degenerate directions carry none): their covariances
-// (plus the floor) mapped to the relative motion and summed.
+// mapped to the relative motion, summed, scaled by `share`, plus the floor.
 RelativePoseConstraint relativeFromAbsolute(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_world_i,
                                             const Matrix6d& information_i, double t_j_s,
                                             const Eigen::Isometry3d& T_world_j, const Matrix6d& information_j,
-                                            double floor_sigma_m, double floor_sigma_rad);
+                                            double share, double floor_sigma_m, double floor_sigma_rad);
 // From two poses with a fixed translation and rotation sigma per axis.
 RelativePoseConstraint relativeWithSigmas(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_world_i,
                                           double t_j_s, const Eigen::Isometry3d& T_world_j, double sigma_m,

@@ -39,6 +39,7 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   FusedStageConfig k;
   k.fuser.window_states = c.getInt("fused.window_states");
   k.fuser.max_iterations = c.getInt("fused.max_iterations");
+  k.fuser.lio_relative_variance_share = c.getDouble("fused.lio_relative_variance_share");
   k.fuser.lio_sigma_floor_m = c.getDouble("fused.lio_sigma_floor_m");
   k.fuser.lio_sigma_floor_rad = c.getDouble("fused.lio_sigma_floor_rad");
   k.fuser.vio_sigma_m = c.getDouble("fused.vio_sigma_m");
@@ -52,6 +53,7 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   };
   positive(k.fuser.window_states - 1, "window_states (at least 2)");
   positive(k.fuser.max_iterations, "max_iterations");
+  positive(k.fuser.lio_relative_variance_share, "lio_relative_variance_share");
   positive(k.fuser.lio_sigma_floor_m, "lio_sigma_floor_m");
   positive(k.fuser.lio_sigma_floor_rad, "lio_sigma_floor_rad");
   positive(k.fuser.vio_sigma_m, "vio_sigma_m");
@@ -226,7 +228,8 @@ void runFusedOdometry(StageContext& ctx) {
       if (prevLio->lidar.information.squaredNorm() > 0 && o.lidar.information.squaredNorm() > 0)
         cs.push_back(odometry::relativeFromAbsolute(odometry::kSensorLio, t0, prevLio->state.T_world_imu,
                                                     prevLio->lidar.information, t, o.state.T_world_imu,
-                                                    o.lidar.information, fusedCfg.fuser.lio_sigma_floor_m,
+                                                    o.lidar.information, fusedCfg.fuser.lio_relative_variance_share,
+                                                    fusedCfg.fuser.lio_sigma_floor_m,
                                                     fusedCfg.fuser.lio_sigma_floor_rad));
       const auto va = vioPoseAt(vioPoses, t0), vb = vioPoseAt(vioPoses, t);
       if (va && vb) {
