@@ -133,15 +133,6 @@ struct ImuCentricFuser::Impl {
     return static_cast<int>(summary.iterations.size());
   }
 
-  void repropagateIfNeeded() {
-    for (std::size_t k = 1; k < window.size(); ++k) {
-      Node& a = *window[k - 1];
-      Node& b = *window[k];
-      const Eigen::Vector3d ba(a.sb[3], a.sb[4], a.sb[5]), bg(a.sb[6], a.sb[7], a.sb[8]);
-      if ((ba - b.pre->accelBias()).norm() > 0.02 || (bg - b.pre->gyroBias()).norm() > 2e-4) b.pre->repropagate(ba, bg);
-    }
-  }
-
   FusedOutput output(Node& n) {
     FusedOutput o;
     o.state = n.state();
@@ -194,16 +185,8 @@ void ImuCentricFuser::initialize(const ImuState& start, const StateSigmas& s) {
   auto n = std::make_unique<Node>();
   n->setState(start);
   n->diag.t_s = start.t_s;
-  StatePrior sp;
-  std::copy(n->pose, n->pose + 7, sp.pose0);
-  std::copy(n->sb, n->sb + 9, sp.sb0);
-  Vector15d sig;
-  sig << s.position_m, s.position_m, s.position_m, s.roll_pitch_rad, s.roll_pitch_rad, s.yaw_rad, s.velocity_m_s,
-      s.velocity_m_s, s.velocity_m_s, s.accel_bias_m_s2, s.accel_bias_m_s2, s.accel_bias_m_s2, s.gyro_bias_rad_s,
-      s.gyro_bias_rad_s, s.gyro_bias_rad_s;
-  sp.J0 = sig.cwiseInverse().asDiagonal();
   impl_->window.clear();
-  impl_->prior = marginalPriorOf(sp, n->pose, n->sb);
+  impl_->prior = marginalPriorOf(startPrior(*n, s), n->pose, n->sb);
   impl_->window.push_back(std::move(n));
 }
 
@@ -232,7 +215,7 @@ std::vector<FusedOutput> ImuCentricFuser::addState(double t_s, const std::vector
   Node& fresh = *n;
   I.window.push_back(std::move(n));
   fresh.diag.iterations = I.solve();
-  I.repropagateIfNeeded();
+  repropagateIfBiasesMoved(I.window);
   fresh.diag.time_solve_ms = msSince(t0);
   // Raw IMU before the newest node is no longer needed (predictions start there).
   auto keep = std::lower_bound(I.imu.begin(), I.imu.end(), t_s,

@@ -18,6 +18,7 @@
 #include "odometry/imu_slice.h"
 #include "odometry/odometry_costs.h"
 #include "odometry/marginalization.h"
+#include "odometry/state_blocks.h"
 #include "odometry/state_prior.h"
 
 namespace metroloc::odometry {
@@ -28,11 +29,8 @@ using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 constexpr std::size_t kNoFrame = std::numeric_limits<std::size_t>::max();
 
-struct Frame {
+struct Frame : StateBlocks {
   std::size_t index = kNoFrame;
-  double t_s = 0.0;
-  double pose[7] = {0, 0, 0, 0, 0, 0, 1};
-  double sb[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   std::unique_ptr<imu::ImuPreintegrator> pre;  // from the previous frame to this one
   Eigen::Vector3d g_world = Eigen::Vector3d(0, 0, -9.80665);
   std::vector<imu::ImuMeasurement> imu;        // Earth rate removed, from the previous frame
@@ -40,31 +38,6 @@ struct Frame {
   std::optional<LidarPoseConstraint> lidar;
   LioDiagnostics diag;
   std::vector<std::uint32_t> rail_left, rail_right;
-
-  Eigen::Isometry3d T() const {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond(pose[6], pose[3], pose[4], pose[5]).normalized().toRotationMatrix();
-    T.translation() = Eigen::Vector3d(pose[0], pose[1], pose[2]);
-    return T;
-  }
-  void setState(const ImuState& s) {
-    const Eigen::Quaterniond q(s.T_world_imu.linear());
-    pose[0] = s.T_world_imu.translation().x();
-    pose[1] = s.T_world_imu.translation().y();
-    pose[2] = s.T_world_imu.translation().z();
-    pose[3] = q.x(), pose[4] = q.y(), pose[5] = q.z(), pose[6] = q.w();
-    for (int i = 0; i < 3; ++i) sb[i] = s.v_world[i], sb[3 + i] = s.accel_bias[i], sb[6 + i] = s.gyro_bias[i];
-    t_s = s.t_s;
-  }
-  ImuState state() const {
-    ImuState s;
-    s.t_s = t_s;
-    s.T_world_imu = T();
-    s.v_world = Eigen::Vector3d(sb[0], sb[1], sb[2]);
-    s.accel_bias = Eigen::Vector3d(sb[3], sb[4], sb[5]);
-    s.gyro_bias = Eigen::Vector3d(sb[6], sb[7], sb[8]);
-    return s;
-  }
 };
 
 struct PlaneMatch {
@@ -289,16 +262,6 @@ struct LioEstimator::Impl {
     if (planes.empty() && lines.empty()) f.lidar.reset();
   }
 
-  void repropagateIfNeeded() {
-    for (std::size_t k = 1; k < window.size(); ++k) {
-      Frame& a = *window[k - 1];
-      Frame& b = *window[k];
-      const Eigen::Vector3d ba(a.sb[3], a.sb[4], a.sb[5]), bg(a.sb[6], a.sb[7], a.sb[8]);
-      if ((ba - b.pre->accelBias()).norm() > 0.02 || (bg - b.pre->gyroBias()).norm() > 2e-4)
-        b.pre->repropagate(ba, bg);
-    }
-  }
-
   LioOutput output(Frame& f) {
     LioOutput o;
     o.state = f.state();
@@ -359,16 +322,7 @@ void LioEstimator::initialize(const ImuState& start, const StateSigmas& s) {
   auto f = std::make_unique<Frame>();
   f->setState(start);
   f->diag.t_s = start.t_s;
-  auto& prior = impl_->prior;
-  std::copy(f->pose, f->pose + 7, prior.pose0);
-  std::copy(f->sb, f->sb + 9, prior.sb0);
-  Vector15d sig;
-  // Tangent rotation is in the world frame (left perturbation): roll/pitch are world x, y; yaw world z.
-  sig << s.position_m, s.position_m, s.position_m, s.roll_pitch_rad, s.roll_pitch_rad, s.yaw_rad, s.velocity_m_s,
-      s.velocity_m_s, s.velocity_m_s, s.accel_bias_m_s2, s.accel_bias_m_s2, s.accel_bias_m_s2, s.gyro_bias_rad_s,
-      s.gyro_bias_rad_s, s.gyro_bias_rad_s;
-  prior.J0 = sig.cwiseInverse().asDiagonal();
-  prior.r0.setZero();
+  impl_->prior = startPrior(*f, s);
   impl_->window.clear();
   impl_->window.push_back(std::move(f));
 }
@@ -492,7 +446,7 @@ std::vector<LioOutput> LioEstimator::addFrame(std::size_t frame_index, double t_
     tSolve += msSince(ts);
   }
   I.posePrior.reset();
-  I.repropagateIfNeeded();
+  repropagateIfBiasesMoved(I.window);
   // Edges join the map at once: the LiDAR sees them only from 3 to about 12 m ahead, so by the
   // time a frame leaves the window its edges are out of sight (planes far ahead are not).
   I.map.addEdges(newest.features.edges, newest.T());

@@ -1,7 +1,12 @@
 #pragma once
 // An IMU-centric state (equation 1) as the two parameter blocks the sliding windows solve:
 // pose [p(3), q(4: x y z w)] = T_world_imu and speed_bias [v_world(3), accel bias(3), gyro bias(3)].
+#include <algorithm>
+
 #include <Eigen/Geometry>
+
+#include "imu/imu_preintegrator.h"
+#include "odometry/state_prior.h"
 
 #include "odometry/lio_estimator.h"  // ImuState
 
@@ -35,5 +40,33 @@ struct StateBlocks {
     return s;
   }
 };
+
+// A window (a sequence of pointers to states with `pre`, the preintegration from the previous
+// state): preintegrates again where the previous state's biases moved away from the linearisation
+// point (20 mm/s^2, 0.2 mrad/s).
+template <class Window>
+void repropagateIfBiasesMoved(Window& window) {
+  for (std::size_t k = 1; k < window.size(); ++k) {
+    const auto& a = *window[k - 1];
+    auto& b = *window[k];
+    const Eigen::Vector3d ba(a.sb[3], a.sb[4], a.sb[5]), bg(a.sb[6], a.sb[7], a.sb[8]);
+    if ((ba - b.pre->accelBias()).norm() > 0.02 || (bg - b.pre->gyroBias()).norm() > 2e-4) b.pre->repropagate(ba, bg);
+  }
+}
+
+// The start's prior on a state: at its values, with the sigmas (rotation in the world frame,
+// left perturbation: roll and pitch about world x and y, yaw about z).
+inline StatePrior startPrior(const StateBlocks& x, const StateSigmas& s) {
+  StatePrior sp;
+  std::copy(x.pose, x.pose + 7, sp.pose0);
+  std::copy(x.sb, x.sb + 9, sp.sb0);
+  Vector15d sig;
+  sig << s.position_m, s.position_m, s.position_m, s.roll_pitch_rad, s.roll_pitch_rad, s.yaw_rad, s.velocity_m_s,
+      s.velocity_m_s, s.velocity_m_s, s.accel_bias_m_s2, s.accel_bias_m_s2, s.accel_bias_m_s2, s.gyro_bias_rad_s,
+      s.gyro_bias_rad_s, s.gyro_bias_rad_s;
+  sp.J0 = sig.cwiseInverse().asDiagonal();
+  sp.r0.setZero();
+  return sp;
+}
 
 }  // namespace metroloc::odometry

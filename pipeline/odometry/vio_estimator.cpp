@@ -17,6 +17,7 @@
 #include "lidar/deskew.h"
 #include "odometry/imu_slice.h"
 #include "odometry/odometry_costs.h"
+#include "odometry/state_blocks.h"
 #include "odometry/state_prior.h"
 #include "odometry/vio_costs.h"
 #include "odometry/window_prior.h"
@@ -35,38 +36,12 @@ double threadCpuMs() {
 constexpr std::size_t kNoImage = std::numeric_limits<std::size_t>::max();
 constexpr int kMinFeaturesConstrained = 10;
 
-struct VFrame {
+struct VFrame : StateBlocks {
   std::size_t index = kNoImage;
-  double t_s = 0.0;
-  double pose[7] = {0, 0, 0, 0, 0, 0, 1};
-  double sb[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   std::unique_ptr<imu::ImuPreintegrator> pre;  // from the previous frame to this one
   Eigen::Vector3d g_world = Eigen::Vector3d(0, 0, -9.80665);
   std::vector<imu::ImuMeasurement> imu;        // Earth rate removed, from the previous frame
   VioDiagnostics diag;
-
-  Eigen::Isometry3d T() const {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond(pose[6], pose[3], pose[4], pose[5]).normalized().toRotationMatrix();
-    T.translation() = Eigen::Vector3d(pose[0], pose[1], pose[2]);
-    return T;
-  }
-  void setState(const ImuState& s) {
-    const Eigen::Quaterniond q(s.T_world_imu.linear());
-    for (int i = 0; i < 3; ++i) pose[i] = s.T_world_imu.translation()[i];
-    pose[3] = q.x(), pose[4] = q.y(), pose[5] = q.z(), pose[6] = q.w();
-    for (int i = 0; i < 3; ++i) sb[i] = s.v_world[i], sb[3 + i] = s.accel_bias[i], sb[6 + i] = s.gyro_bias[i];
-    t_s = s.t_s;
-  }
-  ImuState state() const {
-    ImuState s;
-    s.t_s = t_s;
-    s.T_world_imu = T();
-    s.v_world = Eigen::Vector3d(sb[0], sb[1], sb[2]);
-    s.accel_bias = Eigen::Vector3d(sb[3], sb[4], sb[5]);
-    s.gyro_bias = Eigen::Vector3d(sb[6], sb[7], sb[8]);
-    return s;
-  }
 };
 
 struct Observation {
@@ -274,15 +249,6 @@ struct VioEstimator::Impl {
     newest.diag.outliers_removed = removed;
   }
 
-  void repropagateIfNeeded() {
-    for (std::size_t k = 1; k < window.size(); ++k) {
-      VFrame& a = *window[k - 1];
-      VFrame& b = *window[k];
-      const Eigen::Vector3d ba(a.sb[3], a.sb[4], a.sb[5]), bg(a.sb[6], a.sb[7], a.sb[8]);
-      if ((ba - b.pre->accelBias()).norm() > 0.02 || (bg - b.pre->gyroBias()).norm() > 2e-4) b.pre->repropagate(ba, bg);
-    }
-  }
-
   VioOutput output(VFrame& f) {
     VioOutput o;
     o.state = f.state();
@@ -352,18 +318,9 @@ void VioEstimator::initialize(const ImuState& start, const StateSigmas& s) {
   auto f = std::make_unique<VFrame>();
   f->setState(start);
   f->diag.t_s = start.t_s;
-  StatePrior sp;
-  std::copy(f->pose, f->pose + 7, sp.pose0);
-  std::copy(f->sb, f->sb + 9, sp.sb0);
-  Vector15d sig;
-  sig << s.position_m, s.position_m, s.position_m, s.roll_pitch_rad, s.roll_pitch_rad, s.yaw_rad, s.velocity_m_s,
-      s.velocity_m_s, s.velocity_m_s, s.accel_bias_m_s2, s.accel_bias_m_s2, s.accel_bias_m_s2, s.gyro_bias_rad_s,
-      s.gyro_bias_rad_s, s.gyro_bias_rad_s;
-  sp.J0 = sig.cwiseInverse().asDiagonal();
-  sp.r0.setZero();
   impl_->window.clear();
   impl_->features.clear();
-  impl_->prior = marginalPriorOf(sp, f->pose, f->sb);
+  impl_->prior = marginalPriorOf(startPrior(*f, s), f->pose, f->sb);
   impl_->window.push_back(std::move(f));
 }
 
@@ -474,7 +431,7 @@ std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vis
   f.diag.time_solve_ms = msSince(tSolve);
   f.diag.cpu_solve_ms = threadCpuMs() - cpuSolve;
   f.diag.cpu_track_ms = tf.stats.cpu_ms;
-  I.repropagateIfNeeded();
+  repropagateIfBiasesMoved(I.window);
   std::vector<VioOutput> out = I.marginalizeIfFull();
   f.diag.time_depth_ms += I.pendingLidarMs;
   f.diag.time_total_ms = msSince(t0) + f.diag.time_track_ms + I.pendingLidarMs;

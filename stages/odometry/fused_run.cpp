@@ -106,12 +106,6 @@ nlohmann::json gapsWithout(const std::vector<double>& t, const std::vector<std::
   return gaps;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 // A pose prior for an estimator from the fuser's prediction: the predicted motion from the newest
 // fused state, applied to the estimator's own pose at that state's time (each estimator keeps its
 // own world frame; they drift apart), with the prediction's covariance.
@@ -346,8 +340,8 @@ void runFusedOdometry(StageContext& ctx) {
   ctx.count("frames_imu_only", static_cast<double>(imuOnly));
   ctx.count("frames_without_matches", static_cast<double>(lost));
   ctx.count("images", static_cast<double>(vioDiag.size()));
-  ctx.count("median_fused_update_ms", median(fusedSolveMs));
-  ctx.count("median_imu_prediction_ms", median(predictMs));
+  ctx.count("median_fused_update_ms", medianOf(fusedSolveMs));
+  ctx.count("median_imu_prediction_ms", medianOf(predictMs));
   if (undecodable > 0) ctx.count("images_skipped", static_cast<double>(undecodable));
   for (const auto& g : vioGaps) {
     const double a = g[0].get<double>(), b = g[1].get<double>();

@@ -24,11 +24,7 @@ namespace fs = std::filesystem;
 
 namespace metroloc {
 
-namespace {
-
 using odometry::LioConfig;
-
-}  // namespace
 
 LioConfig lioConfigOf(const Config& c, const Rig& rig) {
   LioConfig k;
@@ -75,16 +71,11 @@ LioConfig lioConfigOf(const Config& c, const Rig& rig) {
   return k;
 }
 
-namespace {
-
-
-double median(std::vector<double> v) {
+double medianOf(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
 }
-
-}  // namespace
 
 imu::ImuMeasurement measurementOf(const ImuSample& s) {
   imu::ImuMeasurement m;
@@ -210,7 +201,7 @@ void runLidarInertialOdometry(StageContext& ctx) {
   ctx.count("frames_without_matches", static_cast<double>(lost));
   ctx.count("frames_degenerate", static_cast<double>(degen));
   ctx.count("frames_both_rails", static_cast<double>(both));
-  ctx.count("median_frame_time_ms", median(total));
+  ctx.count("median_frame_time_ms", medianOf(total));
   if (lost > 0) ctx.warn(std::to_string(lost) + " LiDAR frames found no map match (the IMU carried them)");
 }
 

@@ -27,6 +27,8 @@ void runFusedOdometry(StageContext& ctx);
 
 // Shared by the modes.
 imu::ImuMeasurement measurementOf(const ImuSample& s);
+// The upper median (0 for none).
+double medianOf(std::vector<double> v);
 // The start state at t_state_s: origin and heading from the RTK fixes, attitude and gyro bias from
 // the IMU at rest (warns when not georeferenced). InputError naming imu.bin when it fails.
 odometry::StartAlignment alignRunStart(StageContext& ctx, const IngestReader& in, const Rig& rig, double t_state_s);

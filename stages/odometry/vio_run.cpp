@@ -26,10 +26,6 @@ namespace fs = std::filesystem;
 
 namespace metroloc {
 
-namespace {
-
-}  // namespace
-
 odometry::VioConfig vioConfigOf(const Config& c) {
   odometry::VioConfig k;
   k.window_frames = c.getInt("vio.window_frames");
@@ -104,16 +100,6 @@ std::optional<vision::TrackedFrame> trackIngestImage(StageContext& ctx, const In
   }
   return tracker.track({img.cols, img.rows, static_cast<int>(img.step), img.data}, e.t_s);
 }
-
-namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-}  // namespace
 
 void keepImageBuffersOnHeap() {
   // Image-sized buffers (OpenCV's per-call temporaries: corner detection, pyramids, CLAHE) are above
@@ -291,8 +277,8 @@ void runVisualInertialOdometry(StageContext& ctx) {
   ctx.count("images", static_cast<double>(diag.size()));
   ctx.count("images_not_visually_constrained", static_cast<double>(weak));
   ctx.count("images_with_lidar_depth", static_cast<double>(withDepth));
-  ctx.count("median_image_time_ms", median(total));
-  ctx.count("median_image_cpu_ms", median(cpu));
+  ctx.count("median_image_time_ms", medianOf(total));
+  ctx.count("median_image_cpu_ms", medianOf(cpu));
   if (undecodable > 0) ctx.count("images_skipped", static_cast<double>(undecodable));
   if (weak > 0)
     ctx.warn(std::to_string(weak) + " images had fewer than 10 usable features (the IMU carried them; see vio_diagnostics.json)");
