@@ -1,8 +1,9 @@
-"""metroloc-odometry (LIO and VIO) on short simulated runs: accuracy against the truth, the
+"""metroloc-odometry (LIO, VIO and fused) on short simulated runs: accuracy against the truth, the
 outputs and their schemas, and the errors. The runs are a shortened, lighter demo (the same
 noise, scene and motion model; fewer LiDAR points), so the accuracy bound is the exp1 target's
 drift rate (LIO 0.30 m, VIO 1.0 m over 420 m) applied to the run's length, not a looser number."""
 import json
+import shutil
 import unittest
 
 import jsonschema
@@ -19,6 +20,7 @@ SEEDS = (201, 202, 203)
 TARGET_DRIFT = 0.30 / 420.0  # issue 5: LIO ATE on exp1-crossover-station, per metre of line
 VIO_TARGET_DRIFT = 1.0 / 420.0  # issue 8: VIO ATE on exp1-crossover-station, per metre of line
 VIO_SEED = 211
+FUSED_SEED = 221
 
 
 def validator(name):
@@ -115,6 +117,71 @@ class Odometry(TmpCase):
         self.assertEqual(r.returncode, 2, r.stderr)
         self.assertIn("odometry.vio.pixel_sigma_px", r.stderr)
 
+    def mode_ate(self, run, mode):
+        """metroloc-odometry in `mode` on `run`; its frames.tum's SE(3)-aligned ATE against the truth."""
+        r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--threads", "1", "--set", f"odometry.mode={mode}"])
+        self.assertEqual(r.returncode, 0, f"{mode}: {r.stderr}")
+        est = run / f"frames_{mode}.tum"
+        shutil.copy(run / "odometry" / "frames.tum", est)
+        r = self.run_cmd([EVALUATE, "--est", est, "--ref", run / "truth" / "trajectory.tum", "--align", "se3"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return json.loads(r.stdout)["ape"]["rmse"]
+
+    def camera_run(self, name, seed, extra=()):
+        run = self.tmp / name
+        for cmd in ([SIM, "--scenario", "demo", "--seed", str(seed), "--run", run, "--set", "duration_scale=0.6",
+                     "--set", "lidar.points_per_frame=20000", *extra, "--quiet", "--threads", "2"],
+                    [INGEST, "--run", run, "--quiet", "--threads", "2"]):
+            r = self.run_cmd(cmd)
+            self.assertEqual(r.returncode, 0, f"{cmd[0].name}: {r.stderr}")
+        return run
+
+    def test_fused_beats_the_worse_and_outlives_the_camera(self):
+        """Fused mode (issue 8): on a short demo run with its camera, more accurate than the worse of
+        LIO and VIO alone; on one whose camera stops halfway, a state for every LiDAR frame all the
+        same, and the stretch without the VIO reported."""
+        run = self.camera_run("fused", FUSED_SEED)
+        ates = {m: self.mode_ate(run, m) for m in ("lio", "vio", "fused")}
+        print("\nATE (SE(3)) seed %d: lio %.3f m, vio %.3f m, fused %.3f m" % (FUSED_SEED, ates["lio"], ates["vio"], ates["fused"]))
+        self.assertLess(ates["fused"], max(ates["lio"], ates["vio"]))
+        diag = json.loads((run / "odometry" / "diagnostics.json").read_text())
+        validator("odometry_diagnostics.schema.json").validate(diag)
+        validator("odometry_vio_diagnostics.schema.json").validate(json.loads((run / "odometry" / "vio_diagnostics.json").read_text()))
+        n = diag["frames"]
+        self.assertTrue(all(len(v) == n for v in diag["columns"].values()))
+        sensors = diag["columns"]["fused_sensors"]
+        self.assertGreaterEqual(sensors.count("imu+lio+vio") / n, 0.8)
+
+        # The camera stops halfway (trajectory time; the truth's first stamp is the run's start).
+        truth = [l.split() for l in (run / "truth" / "trajectory.tum").read_text().splitlines() if l and not l.startswith("#")]
+        t0, t1 = float(truth[0][0]), float(truth[-1][0])
+        stop = 0.5 * (t1 - t0)
+        cut = self.camera_run("camera_stops", FUSED_SEED + 1, ("--set", f"camera.stop_s={stop:.1f}"))
+        lio = self.mode_ate(cut, "lio")
+        ate = self.mode_ate(cut, "fused")
+        diag = json.loads((cut / "odometry" / "diagnostics.json").read_text())
+        validator("odometry_diagnostics.schema.json").validate(diag)
+        n = diag["frames"]
+        lidar_frames = json.loads((cut / "ingest" / "manifest.json").read_text())["counts"]["lidar_frames"]
+        self.assertGreaterEqual(n, lidar_frames - 1)
+        tum = [l for l in (cut / "odometry" / "frames.tum").read_text().splitlines() if not l.startswith("#")]
+        self.assertEqual(len(tum), n)
+        t = diag["columns"]["t_s"]
+        gaps = diag["fused_gaps"]["vio"]
+        self.assertTrue(gaps, "no VIO gap reported")
+        last = gaps[-1]
+        self.assertEqual(last[1], t[-1])  # the gap runs to the end
+        self.assertLess(abs(last[0] - (t[0] + stop)), 2.0)  # and starts where the camera stopped
+        after = [s for s, x in zip(diag["columns"]["fused_sensors"], t) if x > last[0]]
+        self.assertTrue(all("vio" not in s for s in after))
+        self.assertGreaterEqual(sum("lio" in s for s in after) / len(after), 0.9)
+        xyz = [[float(v) for v in l.split()[1:4]] for l in (cut / "truth" / "trajectory.tum").read_text().splitlines()
+               if l and not l.startswith("#")]
+        length = sum(sum((a - b) ** 2 for a, b in zip(p, q)) ** 0.5 for p, q in zip(xyz, xyz[1:]))
+        print("camera stopping at %.1f s: fused ATE %.3f m, lio %.3f m, over %.0f m" % (stop, ate, lio, length))
+        # Without the camera for half the run it is still an odometry: within the VIO's drift bound.
+        self.assertLess(ate, VIO_TARGET_DRIFT * length)
+
     def test_errors(self):
         run = self.tmp / "empty"
         (run / "input").mkdir(parents=True)
@@ -124,7 +191,7 @@ class Odometry(TmpCase):
         r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--set", "odometry.window_frame=3"])
         self.assertEqual(r.returncode, 2, r.stderr)
         self.assertIn("odometry.window_frame", r.stderr)
-        r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--set", "odometry.mode=fused"])
+        r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--set", "odometry.mode=lvi"])
         self.assertEqual(r.returncode, 2, r.stderr)
         self.assertIn("odometry.mode", r.stderr)
         self.assertFalse((run / "odometry").exists())
