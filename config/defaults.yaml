@@ -142,6 +142,9 @@ odometry:
     prediction_velocity_sigma_m_s: 0.02
     feedback: true
     vio_wait_s: 1.0
+    # LIO constraints from each of the last this many fused states to the new one (1: consecutive
+    # frames only; more: the LIO's motion over longer spans, all registered to the same map).
+    lio_span_states: 9
 
 refine:
   # Use the wheel odometer as a speed factor with an estimated scale.

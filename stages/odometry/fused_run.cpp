@@ -33,6 +33,7 @@ struct FusedStageConfig {
   odometry::FusedConfig fuser;
   bool feedback = true;
   double vio_wait_s = 1.0;
+  int lio_span_states = 1;
 };
 
 FusedStageConfig fusedConfigOf(const Config& c) {
@@ -48,6 +49,7 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   k.fuser.prediction_velocity_sigma_m_s = c.getDouble("fused.prediction_velocity_sigma_m_s");
   k.feedback = c.getBool("fused.feedback");
   k.vio_wait_s = c.getDouble("fused.vio_wait_s");
+  k.lio_span_states = c.getInt("fused.lio_span_states");
   auto positive = [](double v, const char* key) {
     if (!(v > 0)) throw ConfigError(std::string("odometry.fused.") + key + ": must be > 0");
   };
@@ -60,6 +62,7 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   positive(k.fuser.vio_sigma_rad, "vio_sigma_rad");
   positive(k.fuser.prediction_velocity_sigma_m_s, "prediction_velocity_sigma_m_s");
   positive(k.vio_wait_s, "vio_wait_s");
+  positive(k.lio_span_states, "lio_span_states");
   if (k.fuser.vio_sigma_per_m < 0) throw ConfigError("odometry.fused.vio_sigma_per_m: must be >= 0");
   return k;
 }
@@ -178,6 +181,7 @@ void runFusedOdometry(StageContext& ctx) {
   std::vector<odometry::VioDiagnostics> vioDiag;
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> vioBiases;
   std::optional<odometry::LioOutput> prevLio;  // the LIO output of the fuser's newest state (no features)
+  std::deque<std::pair<odometry::ImuState, odometry::LidarPoseConstraint>> lioFused;  // the last ones given
   std::vector<double> fusedT, fusedSolveMs, predictMs;
   std::vector<std::uint8_t> fusedBits;
   nlohmann::json sensorsCol = nlohmann::json::array(), solveCol = nlohmann::json::array();
@@ -213,18 +217,21 @@ void runFusedOdometry(StageContext& ctx) {
       if (!prevLio) {  // the start: the fuser's first state
         prevLio = odometry::LioOutput{};
         prevLio->state = o.state, prevLio->lidar = o.lidar;
+        lioFused.emplace_back(o.state, o.lidar);
         lioPending.push_back(std::move(o));
         lioUnfused.pop_front();
         continue;
       }
       std::vector<odometry::RelativePoseConstraint> cs;
       const double t0 = prevLio->state.t_s;
-      if (prevLio->lidar.information.squaredNorm() > 0 && o.lidar.information.squaredNorm() > 0)
-        cs.push_back(odometry::relativeFromAbsolute(odometry::kSensorLio, t0, prevLio->state.T_world_imu,
-                                                    prevLio->lidar.information, t, o.state.T_world_imu,
-                                                    o.lidar.information, fusedCfg.fuser.lio_relative_variance_share,
-                                                    fusedCfg.fuser.lio_sigma_floor_m,
-                                                    fusedCfg.fuser.lio_sigma_floor_rad));
+      // The LIO's motion from each of its last `lio_span_states` states (registered to the same map).
+      for (const auto& [s, lidar] : lioFused)
+        if (lidar.information.squaredNorm() > 0 && o.lidar.information.squaredNorm() > 0)
+          cs.push_back(odometry::relativeFromAbsolute(odometry::kSensorLio, s.t_s, s.T_world_imu, lidar.information, t,
+                                                      o.state.T_world_imu, o.lidar.information,
+                                                      fusedCfg.fuser.lio_relative_variance_share,
+                                                      fusedCfg.fuser.lio_sigma_floor_m,
+                                                      fusedCfg.fuser.lio_sigma_floor_rad));
       const auto va = vioPoseAt(vioPoses, t0), vb = vioPoseAt(vioPoses, t);
       if (va && vb) {
         const double dist = (vb->translation() - va->translation()).norm();
@@ -233,6 +240,8 @@ void runFusedOdometry(StageContext& ctx) {
                                                   fusedCfg.fuser.vio_sigma_rad));
       }
       prevLio->state = o.state, prevLio->lidar = o.lidar;
+      lioFused.emplace_back(o.state, o.lidar);
+      while (static_cast<int>(lioFused.size()) > fusedCfg.lio_span_states) lioFused.pop_front();
       lioPending.push_back(std::move(o));
       lioUnfused.pop_front();
       writeFused(fuser.addState(t, cs));
