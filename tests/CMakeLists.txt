@@ -39,7 +39,7 @@ gtest_discover_tests(toolchain_test DISCOVERY_TIMEOUT 30)
 # Script-level tests (Makefile reruns, killed stages, exit codes, schemas), in Python's unittest
 # with Debian's python3 and python3-jsonschema.
 set(METROLOC_PY /usr/bin/python3)
-foreach(t test_stage_cli test_run_folder test_makefile test_schemas test_simulate test_evaluate_run test_odometry test_refine test_nightly)
+foreach(t test_stage_cli test_run_folder test_makefile test_schemas test_simulate test_evaluate_run test_refine test_nightly)
   add_test(NAME py.${t}
     COMMAND ${METROLOC_PY} -m unittest -v ${t}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
@@ -49,6 +49,17 @@ foreach(t test_stage_cli test_run_folder test_makefile test_schemas test_simulat
 endforeach()
 # Three short runs through five stages: about 2 minutes on 2 cores, more on a loaded machine.
 set_tests_properties(py.test_refine PROPERTIES TIMEOUT 600)
+# The odometry's script tests in two parts that ctest runs side by side: LIO and VIO accuracy and
+# the errors (about 4 minutes on a loaded machine), and the fused mode (about 3).
+add_test(NAME py.test_odometry
+  COMMAND ${METROLOC_PY} -m unittest -v -k test_lio -k test_vio -k test_errors test_odometry
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+add_test(NAME py.test_odometry_fused
+  COMMAND ${METROLOC_PY} -m unittest -v -k test_fused test_odometry
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+set_tests_properties(py.test_odometry py.test_odometry_fused PROPERTIES
+  ENVIRONMENT "METROLOC_BUILD=${CMAKE_BINARY_DIR};METROLOC_SOURCE=${CMAKE_SOURCE_DIR}"
+  TIMEOUT 600)
 # A Slurm cluster on 127.0.0.1 and six short runs through scripts/nightly.sh: 2 to 4 minutes on 2 cores;
 # the 300 s limit is the issue's budget (its daemons die with it: PR_SET_PDEATHSIG).
 add_subdirectory(sim)
