@@ -1,8 +1,19 @@
 #include "odometry/marginalization.h"
 
+#include <ceres/loss_function.h>
+
 #include <Eigen/Eigenvalues>
 
 namespace metroloc::odometry {
+
+void applyRobustLoss(const ceres::LossFunction* loss, Eigen::VectorXd& r, std::vector<RowMatrix>& J) {
+  if (!loss) return;
+  double rho[3];
+  loss->Evaluate(r.squaredNorm(), rho);
+  const double s = std::sqrt(std::max(rho[1], 1e-12));
+  r *= s;
+  for (auto& j : J) j *= s;
+}
 
 StatePrior marginalizeOldest(const std::vector<LinearisedFactor>& factors, const double* pose1, const double* sb1) {
   Eigen::Matrix<double, 30, 30> H = Eigen::Matrix<double, 30, 30>::Zero();
@@ -10,7 +21,7 @@ StatePrior marginalizeOldest(const std::vector<LinearisedFactor>& factors, const
   for (const auto& f : factors) {
     const int nr = f.cost->num_residuals();
     Eigen::VectorXd r(nr);
-    std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(f.blocks.size());
+    std::vector<RowMatrix> J(f.blocks.size());
     std::vector<double*> jac(f.blocks.size());
     std::vector<const double*> params(f.blocks.size());
     for (std::size_t b = 0; b < f.blocks.size(); ++b) {
@@ -19,14 +30,7 @@ StatePrior marginalizeOldest(const std::vector<LinearisedFactor>& factors, const
       params[b] = f.blocks[b].values;
     }
     f.cost->Evaluate(params.data(), r.data(), jac.data());
-    // Robust loss: scale residual and Jacobian as Ceres's first-order correction does (sqrt(rho')).
-    if (f.loss) {
-      double rho[3];
-      f.loss->Evaluate(r.squaredNorm(), rho);
-      const double s = std::sqrt(std::max(rho[1], 1e-12));
-      r *= s;
-      for (auto& j : J) j *= s;
-    }
+    applyRobustLoss(f.loss, r, J);
     std::vector<Eigen::MatrixXd> Jl(f.blocks.size());
     std::vector<int> offset(f.blocks.size());
     for (std::size_t b = 0; b < f.blocks.size(); ++b) {

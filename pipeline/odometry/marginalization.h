@@ -9,7 +9,17 @@
 
 #include "odometry/state_prior.h"
 
+namespace ceres {
+class LossFunction;
+}
+
 namespace metroloc::odometry {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// A robust loss applied to a linearised factor: residual and Jacobians scaled by sqrt(rho'), as
+// Ceres's first-order correction does. No-op without a loss.
+void applyRobustLoss(const ceres::LossFunction* loss, Eigen::VectorXd& r, std::vector<RowMatrix>& J);
 
 // One factor touching the states: a cost over (pose_i, sb_i) [unary on pose or on pose+sb] or
 // the IMU factor (pose_i, sb_i, pose_j, sb_j). `blocks` point at the parameter arrays, each

@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "odometry/marginalization.h"
 #include "odometry/state_prior.h"
 
 namespace metroloc::odometry {
@@ -16,7 +17,6 @@ namespace {
 
 int tangentSize(int ambient) { return ambient == 7 ? 6 : ambient; }
 
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 class MarginalPriorCost : public ceres::CostFunction {
  public:
@@ -123,13 +123,7 @@ MarginalPrior marginalize(const std::vector<MarginalizationFactor>& factors, con
       params[b] = f.blocks[b];
     }
     if (!f.cost->Evaluate(params.data(), r.data(), jac.data())) continue;
-    if (f.loss) {
-      double rho[3];
-      f.loss->Evaluate(r.squaredNorm(), rho);
-      const double s = std::sqrt(std::max(rho[1], 1e-12));
-      r *= s;
-      for (auto& j : J) j *= s;
-    }
+    applyRobustLoss(f.loss, r, J);
     std::vector<Eigen::MatrixXd> Jt(f.blocks.size());
     for (std::size_t b = 0; b < f.blocks.size(); ++b)
       Jt[b] = sizes[b] == 7 ? Eigen::MatrixXd(J[b] * poseTangentJacobian(f.blocks[b])) : Eigen::MatrixXd(J[b]);
