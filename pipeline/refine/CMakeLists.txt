@@ -7,4 +7,4 @@ add_library(metroloc_refine STATIC
   marginal_covariance.cpp
   batch_refiner.cpp)
 target_include_directories(metroloc_refine PUBLIC ${PROJECT_SOURCE_DIR}/pipeline)
-target_link_libraries(metroloc_refine PUBLIC metroloc_odometry metroloc_lidar metroloc_imu Eigen3::Eigen PRIVATE Ceres::ceres)
+target_link_libraries(metroloc_refine PUBLIC metroloc_odometry metroloc_lidar metroloc_imu Eigen3::Eigen PRIVATE Ceres::ceres TBB::tbb)

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include <ceres/ceres.h>
+#include <tbb/parallel_for.h>
 
 #include "imu/imu_factor.h"
 #include "imu/imu_preintegrator.h"
@@ -134,10 +135,10 @@ class Refinement {
 
   // Re-de-skews every keyframe's clusters with its current velocity and gyro bias.
   void redeskewFeatures() {
-    for (std::size_t k = 0; k < blocks_.size(); ++k) {
+    tbb::parallel_for(std::size_t(0), blocks_.size(), [&](std::size_t k) {
       const ImuState s = stateOf(in_.keyframes[k].t_s, blocks_[k]);
       redeskew(in_.features[k], {s.T_world_imu.linear().transpose() * s.v_world, s.gyro_bias});
-    }
+    });
   }
 
   RoundSummary round(const std::function<void(int)>& onIteration) {
@@ -146,6 +147,7 @@ class Refinement {
     if (cfg_.redeskew && rounds_++ > 0) redeskewFeatures();
     const auto T = poses();
     assoc_ = associateLandmarks(T, in_.features, cfg_, in_.lidar_origin_imu_m);
+    sum.time_association_s = secondsSince(t0);
     sum.plane_landmarks = assoc_.planes.size();
     sum.rail_landmarks = assoc_.rails.size();
     sum.rejected_observations = assoc_.rejected_observations;
@@ -155,7 +157,9 @@ class Refinement {
     sum.edge_landmarks = assoc_.edges.size();
     for (const auto& e : assoc_.edges) sum.edge_observations += e.observations.size();
 
+    const auto tBuild = Clock::now();
     build();
+    sum.time_setup_s = secondsSince(tBuild);
     sum.parallel_plane_landmarks = parallelPlanes_;
     ceres::Solver::Options opt;
     opt.linear_solver_type = cfg_.linear_solver == "sparse_normal_cholesky" ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::SPARSE_SCHUR;
@@ -179,6 +183,7 @@ class Refinement {
     sum.time_residuals_s = s.residual_evaluation_time_in_seconds;
     sum.time_jacobians_s = s.jacobian_evaluation_time_in_seconds;
     sum.time_linear_solver_s = s.linear_solver_time_in_seconds;
+    sum.time_preprocess_s = s.preprocessor_time_in_seconds;
     return sum;
   }
 
@@ -214,19 +219,22 @@ class Refinement {
       P.AddParameterBlock(b.speed_bias, 9);
     }
     // IMU factors, integrated again with the current attitude, velocity and biases.
+    // The intervals are integrated in parallel (each is independent), the blocks added in order.
     pre_.clear();
-    pre_.reserve(K);
-    for (std::size_t k = 0; k + 1 < K; ++k) {
+    pre_.resize(K > 0 ? K - 1 : 0);
+    std::vector<Eigen::Vector3d> gravity(pre_.size());
+    tbb::parallel_for(std::size_t(0), pre_.size(), [&](std::size_t k) {
       const ImuState s = stateOf(in_.keyframes[k].t_s, blocks_[k]);
       auto m = slices_[k];
       odometry::removeEarthRate(m, earth_, s.T_world_imu.linear(), s.v_world);
       auto pre = std::make_unique<imu::ImuPreintegrator>(s.accel_bias, s.gyro_bias, in_.noise);
       for (const auto& x : m) pre->integrate(x);
-      const Eigen::Vector3d g = earth_.gravity_world(s.T_world_imu.translation());
-      ids_.imu.push_back(P.AddResidualBlock(odometry::makeImuCost(pre.get(), g), nullptr, blocks_[k].pose,
+      gravity[k] = earth_.gravity_world(s.T_world_imu.translation());
+      pre_[k] = std::move(pre);
+    });
+    for (std::size_t k = 0; k < pre_.size(); ++k)
+      ids_.imu.push_back(P.AddResidualBlock(odometry::makeImuCost(pre_[k].get(), gravity[k]), nullptr, blocks_[k].pose,
                                             blocks_[k].speed_bias, blocks_[k + 1].pose, blocks_[k + 1].speed_bias));
-      pre_.push_back(std::move(pre));
-    }
     // LiDAR landmarks.
     auto* huber = new ceres::HuberLoss(cfg_.huber_whitened);
     planeParams_.assign(assoc_.planes.size(), {});

@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <atomic>
+#include <optional>
 #include <unordered_map>
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include "odometry/voxel_key.h"
 
@@ -13,15 +18,6 @@ namespace {
 using odometry::VoxelKey;
 using odometry::VoxelKeyHash;
 using odometry::voxelOf;
-
-struct SideKeyHash {
-  std::size_t operator()(const std::pair<int, VoxelKey>& k) const { return VoxelKeyHash{}(k.second) * 3 + k.first; }
-};
-struct SideKeyEq {
-  bool operator()(const std::pair<int, VoxelKey>& a, const std::pair<int, VoxelKey>& b) const {
-    return a.first == b.first && a.second == b.second;
-  }
-};
 
 // Distinct keyframes among the observations.
 std::size_t keyframesOf(const std::vector<ObservationRef>& obs) {
@@ -119,26 +115,83 @@ std::vector<LineLandmark> associateEdges(const std::vector<Eigen::Isometry3d>& T
 
 }  // namespace
 
+namespace {
+
+// An observation keyed by its landmark cell: (side, voxel), then keyframe and index, so that sorting
+// puts each cell's observations side by side in keyframe order (what the hash map of cells gave,
+// without its serial inserts).
+struct KeyedObservation {
+  std::int32_t side, x, y, z;
+  ObservationRef obs;
+  bool sameCell(const KeyedObservation& o) const { return side == o.side && x == o.x && y == o.y && z == o.z; }
+  bool operator<(const KeyedObservation& o) const {
+    if (side != o.side) return side < o.side;
+    if (x != o.x) return x < o.x;
+    if (y != o.y) return y < o.y;
+    if (z != o.z) return z < o.z;
+    return obs.keyframe != o.obs.keyframe ? obs.keyframe < o.obs.keyframe : obs.index < o.obs.index;
+  }
+};
+
+// The cells' observation lists of a parallel-sorted key array.
+std::vector<std::pair<int, std::vector<ObservationRef>>> cellsOf(std::vector<KeyedObservation>& keyed) {
+  tbb::parallel_sort(keyed.begin(), keyed.end());
+  std::vector<std::pair<int, std::vector<ObservationRef>>> cells;
+  for (std::size_t a = 0, b; a < keyed.size(); a = b) {
+    for (b = a + 1; b < keyed.size() && keyed[b].sameCell(keyed[a]); ++b) {
+    }
+    std::vector<ObservationRef> obs;
+    obs.reserve(b - a);
+    for (std::size_t i = a; i < b; ++i) obs.push_back(keyed[i].obs);
+    cells.emplace_back(keyed[a].side, std::move(obs));
+  }
+  return cells;
+}
+
+// Keyed observations of every frame, frames in parallel, in frame order.
+template <typename PerFrame>
+std::vector<KeyedObservation> keyedObservations(std::size_t frames, const PerFrame& perFrame) {
+  std::vector<std::vector<KeyedObservation>> byFrame(frames);
+  tbb::parallel_for(std::size_t(0), frames, [&](std::size_t k) { perFrame(static_cast<std::uint32_t>(k), byFrame[k]); });
+  std::size_t n = 0;
+  for (const auto& v : byFrame) n += v.size();
+  std::vector<KeyedObservation> all;
+  all.reserve(n);
+  for (const auto& v : byFrame) all.insert(all.end(), v.begin(), v.end());
+  return all;
+}
+
+}  // namespace
+
 LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, const std::vector<FrameFeatures>& f,
                                        const RefineConfig& cfg, const Eigen::Vector3d& lidarOrigin) {
   LandmarkAssociation out;
   const double cosMax = std::cos(cfg.outlier_angle_deg * M_PI / 180.0);
   const std::size_t minObs = static_cast<std::size_t>(std::max(1, cfg.min_observations));
 
-  // Planes.
-  std::unordered_map<VoxelKey, std::vector<ObservationRef>, VoxelKeyHash> planeGroups;
-  for (std::uint32_t k = 0; k < f.size(); ++k)
+  // Planes: observations grouped by the voxel of their world centre; each group (in parallel) is
+  // fitted, cleaned of outliers and fitted again.
+  std::atomic<std::size_t> far{0};
+  auto planeKeyed = keyedObservations(f.size(), [&](std::uint32_t k, std::vector<KeyedObservation>& v) {
     for (std::uint32_t i = 0; i < f[k].planes.size(); ++i) {
       if (cfg.max_plane_range_m > 0 && (f[k].planes[i].mean() - lidarOrigin).norm() > cfg.max_plane_range_m) {
-        ++out.far_observations;
+        far.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
-      planeGroups[voxelOf(T[k] * f[k].planes[i].mean(), cfg.plane_voxel_m)].push_back({k, i});
+      const VoxelKey c = voxelOf(T[k] * f[k].planes[i].mean(), cfg.plane_voxel_m);
+      v.push_back({0, c.x, c.y, c.z, {k, i}});
     }
-  std::size_t trimmed = 0;
-  for (auto& [key, obs] : planeGroups) {
+  });
+  out.far_observations = far.load();
+  auto planeGroups = cellsOf(planeKeyed);
+  planeKeyed = {};
+  std::vector<std::optional<PlaneLandmark>> planes(planeGroups.size());
+  std::vector<std::size_t> planeRejected(planeGroups.size(), 0);
+  tbb::parallel_for(std::size_t(0), planeGroups.size(), [&](std::size_t g) {
+    auto& obs = planeGroups[g].second;
+    std::size_t trimmed = 0;
     limitSpan(obs, cfg.max_landmark_span_keyframes, trimmed);
-    if (keyframesOf(obs) < minObs) continue;
+    if (keyframesOf(obs) < minObs) return;
     for (int pass = 0; pass < 2; ++pass) {
       const auto shape = lidar::shapeOf(mergedWorld(T, obs, f, false, 0));
       const Eigen::Vector3d n = shape.normal();
@@ -149,7 +202,7 @@ LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, 
         if (thick > cfg.max_plane_thickness_m) break;
         // A strip is not a plane: its normal could turn about the strip's direction unseen.
         if (std::sqrt(std::max(0.0, shape.eigenvalues[1])) < cfg.min_plane_extent_m) break;
-        out.planes.push_back({n, d, thick, shape.mean, std::move(obs)});
+        planes[g] = PlaneLandmark{n, d, thick, shape.mean, std::move(obs)};
         break;
       }
       std::vector<ObservationRef> kept;
@@ -158,25 +211,36 @@ LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, 
         const Eigen::Vector3d mu = T[o.keyframe] * c.mean();
         const Eigen::Vector3d no = T[o.keyframe].linear() * lidar::shapeOf(c).normal();
         if (std::abs(n.dot(mu) + d) > cfg.outlier_distance_m || std::abs(no.dot(n)) < cosMax)
-          ++out.rejected_observations;
+          ++planeRejected[g];
         else
           kept.push_back(o);
       }
       obs = std::move(kept);
       if (obs.empty()) break;
     }
+  });
+  for (std::size_t g = 0; g < planes.size(); ++g) {
+    out.rejected_observations += planeRejected[g];
+    if (planes[g]) out.planes.push_back(std::move(*planes[g]));
   }
 
-  // Rails.
-  std::unordered_map<std::pair<int, VoxelKey>, std::vector<ObservationRef>, SideKeyHash, SideKeyEq> railGroups;
-  for (std::uint32_t k = 0; k < f.size(); ++k)
+  // Rails: the same per side, as lines.
+  auto railKeyed = keyedObservations(f.size(), [&](std::uint32_t k, std::vector<KeyedObservation>& v) {
     for (int s = 0; s < 2; ++s)
-      for (std::uint32_t i = 0; i < f[k].rails[s].size(); ++i)
-        railGroups[{s, voxelOf(T[k] * f[k].rails[s][i].mean(), cfg.rail_voxel_m)}].push_back({k, i});
-  for (auto& [key, obs] : railGroups) {
-    const int side = key.first;
+      for (std::uint32_t i = 0; i < f[k].rails[s].size(); ++i) {
+        const VoxelKey c = voxelOf(T[k] * f[k].rails[s][i].mean(), cfg.rail_voxel_m);
+        v.push_back({s, c.x, c.y, c.z, {k, i}});
+      }
+  });
+  auto railGroups = cellsOf(railKeyed);
+  std::vector<std::optional<LineLandmark>> rails(railGroups.size());
+  std::vector<std::size_t> railRejected(railGroups.size(), 0);
+  tbb::parallel_for(std::size_t(0), railGroups.size(), [&](std::size_t g) {
+    const int side = railGroups[g].first;
+    auto& obs = railGroups[g].second;
+    std::size_t trimmed = 0;
     limitSpan(obs, cfg.max_landmark_span_keyframes, trimmed);
-    if (keyframesOf(obs) < minObs) continue;
+    if (keyframesOf(obs) < minObs) return;
     for (int pass = 0; pass < 2; ++pass) {
       const auto shape = lidar::shapeOf(mergedWorld(T, obs, f, true, side));
       const Eigen::Vector3d u = shape.direction();
@@ -184,7 +248,7 @@ LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, 
         if (keyframesOf(obs) < minObs) break;
         const double spread = std::sqrt(std::max(0.0, shape.eigenvalues[1]));
         if (spread > cfg.max_rail_spread_m) break;
-        out.rails.push_back({side, shape.mean, u, spread, std::move(obs)});
+        rails[g] = LineLandmark{side, shape.mean, u, spread, std::move(obs)};
         break;
       }
       std::vector<ObservationRef> kept;
@@ -194,16 +258,20 @@ LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, 
         const Eigen::Vector3d uo = T[o.keyframe].linear() * lidar::shapeOf(c).direction();
         const Eigen::Vector3d off = (mu - shape.mean) - u * u.dot(mu - shape.mean);
         if (off.norm() > cfg.outlier_distance_m || std::abs(uo.dot(u)) < cosMax)
-          ++out.rejected_observations;
+          ++railRejected[g];
         else
           kept.push_back(o);
       }
       obs = std::move(kept);
       if (obs.empty()) break;
     }
+  });
+  for (std::size_t g = 0; g < rails.size(); ++g) {
+    out.rejected_observations += railRejected[g];
+    if (rails[g]) out.rails.push_back(std::move(*rails[g]));
   }
   if (cfg.use_edges) out.edges = associateEdges(T, f, cfg);
-  // A deterministic order (the hash maps' is not): by first observation.
+  // A deterministic order: by first observation.
   auto byFirst = [](const auto& a, const auto& b) {
     const auto &x = a.observations.front(), &y = b.observations.front();
     return x.keyframe != y.keyframe ? x.keyframe < y.keyframe : x.index < y.index;
@@ -218,10 +286,10 @@ LandmarkAssociation associateLandmarks(const std::vector<Eigen::Isometry3d>& T, 
 double medianPlaneThickness(const std::vector<Eigen::Isometry3d>& T, const std::vector<FrameFeatures>& f,
                             const std::vector<PlaneLandmark>& planes) {
   if (planes.empty()) return 0.0;
-  std::vector<double> t;
-  t.reserve(planes.size());
-  for (const auto& p : planes)
-    t.push_back(std::sqrt(std::max(0.0, lidar::shapeOf(mergedWorld(T, p.observations, f, false, 0)).eigenvalues[0])));
+  std::vector<double> t(planes.size());
+  tbb::parallel_for(std::size_t(0), planes.size(), [&](std::size_t j) {
+    t[j] = std::sqrt(std::max(0.0, lidar::shapeOf(mergedWorld(T, planes[j].observations, f, false, 0)).eigenvalues[0]));
+  });
   std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
   return t[t.size() / 2];
 }

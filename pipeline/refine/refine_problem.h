@@ -145,6 +145,9 @@ struct RoundSummary {
   double initial_cost = 0.0, final_cost = 0.0;
   double time_s = 0.0;
   double time_residuals_s = 0.0, time_jacobians_s = 0.0, time_linear_solver_s = 0.0;  // Ceres' own split
+  double time_association_s = 0.0;  // re-de-skew and landmark association, before the solve
+  double time_setup_s = 0.0;        // the problem's build: IMU preintegration, residual blocks
+  double time_preprocess_s = 0.0;   // Ceres' preprocessor (ordering, the Schur structure)
   std::string termination;
 };
 

@@ -314,6 +314,9 @@ void runRefinement(StageContext& ctx) {
                       {"time_residuals_s", s.time_residuals_s},
                       {"time_jacobians_s", s.time_jacobians_s},
                       {"time_linear_solver_s", s.time_linear_solver_s},
+                      {"time_association_s", s.time_association_s},
+                      {"time_setup_s", s.time_setup_s},
+                      {"time_preprocess_s", s.time_preprocess_s},
                       {"termination", s.termination}});
   nlohmann::json residuals = nlohmann::json::object();
   for (const auto& f : r.residuals)
