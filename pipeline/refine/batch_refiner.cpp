@@ -17,6 +17,7 @@
 #include "imu/imu_preintegrator.h"
 #include "odometry/imu_slice.h"
 #include "odometry/odometry_costs.h"
+#include "odometry/state_blocks.h"
 #include "refine/landmark_association.h"
 #include "refine/landmark_factors.h"
 #include "refine/marginal_covariance.h"
@@ -29,35 +30,12 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// The parameter blocks of one keyframe.
-struct StateBlocks {
-  double pose[7];        // p, q (x y z w)
-  double speed_bias[9];  // v, ba, bg
-};
+using odometry::StateBlocks;  // pose [p, q(x y z w)] and speed_bias [v, ba, bg], as the windows solve them
 
 StateBlocks blocksOf(const ImuState& s) {
   StateBlocks b;
-  const Eigen::Quaterniond q(s.T_world_imu.linear());
-  for (int i = 0; i < 3; ++i) {
-    b.pose[i] = s.T_world_imu.translation()[i];
-    b.speed_bias[i] = s.v_world[i];
-    b.speed_bias[3 + i] = s.accel_bias[i];
-    b.speed_bias[6 + i] = s.gyro_bias[i];
-  }
-  b.pose[3] = q.x(), b.pose[4] = q.y(), b.pose[5] = q.z(), b.pose[6] = q.w();
+  b.setState(s);
   return b;
-}
-
-ImuState stateOf(double t_s, const StateBlocks& b) {
-  ImuState s;
-  s.t_s = t_s;
-  s.T_world_imu.setIdentity();
-  s.T_world_imu.linear() = Eigen::Quaterniond(b.pose[6], b.pose[3], b.pose[4], b.pose[5]).normalized().toRotationMatrix();
-  s.T_world_imu.translation() = Eigen::Vector3d(b.pose[0], b.pose[1], b.pose[2]);
-  s.v_world = Eigen::Vector3d(b.speed_bias[0], b.speed_bias[1], b.speed_bias[2]);
-  s.accel_bias = Eigen::Vector3d(b.speed_bias[3], b.speed_bias[4], b.speed_bias[5]);
-  s.gyro_bias = Eigen::Vector3d(b.speed_bias[6], b.speed_bias[7], b.speed_bias[8]);
-  return s;
 }
 
 // A GNSS fix paired with the keyframe it constrains.
@@ -120,7 +98,7 @@ class Refinement {
   std::vector<Eigen::Isometry3d> poses() const {
     std::vector<Eigen::Isometry3d> T;
     T.reserve(blocks_.size());
-    for (std::size_t k = 0; k < blocks_.size(); ++k) T.push_back(stateOf(in_.keyframes[k].t_s, blocks_[k]).T_world_imu);
+    for (std::size_t k = 0; k < blocks_.size(); ++k) T.push_back(blocks_[k].state().T_world_imu);
     return T;
   }
 
@@ -136,7 +114,7 @@ class Refinement {
   // Re-de-skews every keyframe's clusters with its current velocity and gyro bias.
   void redeskewFeatures() {
     tbb::parallel_for(std::size_t(0), blocks_.size(), [&](std::size_t k) {
-      const ImuState s = stateOf(in_.keyframes[k].t_s, blocks_[k]);
+      const ImuState s = blocks_[k].state();
       redeskew(in_.features[k], {s.T_world_imu.linear().transpose() * s.v_world, s.gyro_bias});
     });
   }
@@ -190,7 +168,7 @@ class Refinement {
   void finish(RefineResult& r) {
     const std::size_t K = blocks_.size();
     r.keyframes.reserve(K);
-    for (std::size_t k = 0; k < K; ++k) r.keyframes.push_back(stateOf(in_.keyframes[k].t_s, blocks_[k]));
+    for (std::size_t k = 0; k < K; ++k) r.keyframes.push_back(blocks_[k].state());
     r.wheel_scale = wheelScale_;
     r.gnss_fixes_used = gnss_.size();
     residualsByKind(r);
@@ -216,7 +194,7 @@ class Refinement {
     auto* poseManifold = imu::makePoseManifold();
     for (auto& b : blocks_) {
       P.AddParameterBlock(b.pose, 7, poseManifold);
-      P.AddParameterBlock(b.speed_bias, 9);
+      P.AddParameterBlock(b.sb, 9);
     }
     // IMU factors, integrated again with the current attitude, velocity and biases.
     // The intervals are integrated in parallel (each is independent), the blocks added in order.
@@ -224,7 +202,7 @@ class Refinement {
     pre_.resize(K > 0 ? K - 1 : 0);
     std::vector<Eigen::Vector3d> gravity(pre_.size());
     tbb::parallel_for(std::size_t(0), pre_.size(), [&](std::size_t k) {
-      const ImuState s = stateOf(in_.keyframes[k].t_s, blocks_[k]);
+      const ImuState s = blocks_[k].state();
       auto m = slices_[k];
       odometry::removeEarthRate(m, earth_, s.T_world_imu.linear(), s.v_world);
       auto pre = std::make_unique<imu::ImuPreintegrator>(s.accel_bias, s.gyro_bias, in_.noise);
@@ -234,7 +212,7 @@ class Refinement {
     });
     for (std::size_t k = 0; k < pre_.size(); ++k)
       ids_.imu.push_back(P.AddResidualBlock(odometry::makeImuCost(pre_[k].get(), gravity[k]), nullptr, blocks_[k].pose,
-                                            blocks_[k].speed_bias, blocks_[k + 1].pose, blocks_[k + 1].speed_bias));
+                                            blocks_[k].sb, blocks_[k + 1].pose, blocks_[k + 1].sb));
     // LiDAR landmarks.
     auto* huber = new ceres::HuberLoss(cfg_.huber_whitened);
     planeParams_.assign(assoc_.planes.size(), {});
@@ -290,13 +268,13 @@ class Refinement {
       if (fc <= 0.0) {
         ids_.gnss.push_back(P.AddResidualBlock(
             makeGnssPositionCost(g.p_world_antenna, g.covariance_m2 * s2, in_.lever_arm_imu_m, l.dt_s), nullptr,
-            blocks_[l.keyframe].pose, blocks_[l.keyframe].speed_bias));
+            blocks_[l.keyframe].pose, blocks_[l.keyframe].sb));
         continue;
       }
       const Eigen::Matrix3d C = g.covariance_m2 * s2;
       ids_.gnss.push_back(P.AddResidualBlock(
           makeGnssPositionWithErrorCost(g.p_world_antenna, (1.0 - fc) * C, in_.lever_arm_imu_m, l.dt_s), nullptr,
-          blocks_[l.keyframe].pose, blocks_[l.keyframe].speed_bias, gnssError_[i].data()));
+          blocks_[l.keyframe].pose, blocks_[l.keyframe].sb, gnssError_[i].data()));
       if (i == 0)
         ids_.gnssError.push_back(P.AddResidualBlock(makeGnssErrorStationaryCost(fc * C), nullptr, gnssError_[i].data()));
       else
@@ -314,7 +292,7 @@ class Refinement {
       for (std::size_t k = 0; k < K; ++k)
         if (wheel_[k] >= cfg_.wheel_min_speed_m_s)
           ids_.wheel.push_back(P.AddResidualBlock(makeWheelSpeedCost(wheel_[k], cfg_.wheel_sigma_m_s), nullptr,
-                                                  blocks_[k].pose, blocks_[k].speed_bias, &wheelScale_));
+                                                  blocks_[k].pose, blocks_[k].sb, &wheelScale_));
     }
     // The first keyframe: weak priors (the gauge), or a firm pose when unanchored.
     const ImuState first = in_.keyframes.front();
@@ -329,7 +307,7 @@ class Refinement {
     // exp2: held there at 5e-6 the heading drifted 1-3 mrad over the run (docs/REFINE.md).
     ids_.prior.push_back(P.AddResidualBlock(makeBiasPrior(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                                           cfg_.first_accel_bias_sigma_m_s2, cfg_.first_gyro_bias_sigma_rad_s),
-                                            nullptr, blocks_[0].speed_bias));
+                                            nullptr, blocks_[0].sb));
   }
 
   // The velocity of the keyframe nearest to `p` among those that saw it, and their neighbours.
@@ -341,7 +319,7 @@ class Refinement {
       const double d = (Eigen::Vector3d(blocks_[k].pose[0], blocks_[k].pose[1], blocks_[k].pose[2]) - p).squaredNorm();
       if (d < bestD) bestD = d, best = k;
     }
-    return Eigen::Vector3d(blocks_[best].speed_bias[0], blocks_[best].speed_bias[1], blocks_[best].speed_bias[2]);
+    return Eigen::Vector3d(blocks_[best].sb[0], blocks_[best].sb[1], blocks_[best].sb[2]);
   }
 
   struct ScalePrior {
@@ -395,7 +373,7 @@ class Refinement {
       return n ? std::sqrt(ss / n) : 0.0;
     };
     for (const auto& l : gnss_) {
-      const auto s = stateOf(in_.keyframes[l.keyframe].t_s, blocks_[l.keyframe]);
+      const auto s = blocks_[l.keyframe].state();
       const Eigen::Vector3d e = s.T_world_imu.translation() + s.v_world * l.dt_s +
                                 s.T_world_imu.linear() * in_.lever_arm_imu_m - in_.gnss[l.fix].p_world_antenna;
       ssGnss += e.squaredNorm();
@@ -423,7 +401,7 @@ class Refinement {
     std::size_t g = 0;
     for (std::size_t k = 0; k < K; ++k) {
       states.push_back(blocks_[k].pose);
-      states.push_back(blocks_[k].speed_bias);
+      states.push_back(blocks_[k].sb);
       for (; g < gnss_.size() && gnss_[g].keyframe == k; ++g)
         if (problem_->HasParameterBlock(gnssError_[g].data())) states.push_back(gnssError_[g].data());
     }
