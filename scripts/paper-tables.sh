@@ -5,10 +5,13 @@
 # with the paper's published figures beside ours, the commands and the machine.
 #
 # Usage: scripts/paper-tables.sh [--runs DIR] [--seeds "102 103 104"] [--presets "exp1-... ..."]
-#                                [--modes "lio vio fused"] [--out docs/RESULTS.md] [--no-build]
+#                                [--modes "lio vio fused"] [--out docs/RESULTS.md] [--no-build] [--prune]
 #                                [-- extra metroloc-simulate --set flags, e.g. --set duration_scale=0.1]
 # A full run takes hours (exp3-long-run is 5.2 km). It resumes: a stage whose manifest.json exists is
 # not rerun. A mode the odometry does not have (or that fails) is skipped with a note in the tables.
+# --prune: once every mode of a seed has run, its recording (input/recording.bag) and ingested LiDAR
+# (ingest/lidar.bin) are deleted, manifests kept: exp3-long-run takes 24 GB a seed while it runs.
+# A pruned seed is not run again (its results stay); delete its folder to redo it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 INVOCATION="scripts/paper-tables.sh $*"
@@ -18,6 +21,7 @@ PRESETS="exp1-crossover-station exp2-structured-tunnel exp3-long-run"
 MODES="lio vio fused"
 OUT=docs/RESULTS.md
 BUILD=1
+PRUNE=0
 SIM_EXTRA=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -27,6 +31,7 @@ while [ $# -gt 0 ]; do
     --modes) MODES=$2; shift 2 ;;
     --out) OUT=$2; shift 2 ;;
     --no-build) BUILD=0; shift ;;
+    --prune) PRUNE=1; shift ;;
     --) shift; SIM_EXTRA=("$@"); break ;;
     *) echo "paper-tables: unknown option $1 (see the header of $0)" >&2; exit 2 ;;
   esac
@@ -57,6 +62,10 @@ stage() {  # stage RUN NAME [args...]
 for preset in $PRESETS; do
   for seed in $SEEDS; do
     base=$RUNS/$preset-$seed
+    if [ -f "$base/pruned" ]; then
+      echo "== $preset seed $seed: pruned earlier, its results kept"
+      continue
+    fi
     if [ ! -f "$base/input/recording.bag" ]; then
       echo "metroloc-simulate --scenario $preset --seed $seed --run $base ${FLAGS[*]} ${SIM_EXTRA[*]}" >>"$LOG"
       "$BIN/metroloc-simulate" --scenario "$preset" --seed "$seed" --run "$base" "${FLAGS[@]}" "${SIM_EXTRA[@]}"
@@ -76,6 +85,11 @@ for preset in $PRESETS; do
       stage "$run" refine || echo "paper-tables: $run: refine failed: $(tail -1 "$run/refine.stderr")"
       stage "$run" evaluate || echo "paper-tables: $run: evaluate failed: $(tail -1 "$run/evaluate.stderr")"
     done
+    if [ "$PRUNE" = 1 ]; then
+      rm -f "$base/input/recording.bag" "$base/ingest/lidar.bin"
+      date -u +%FT%TZ >"$base/pruned"
+      echo "== $preset seed $seed: pruned (recording and ingested LiDAR deleted)"
+    fi
   done
 done
 
