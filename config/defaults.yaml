@@ -153,6 +153,9 @@ refine:
   outer_rounds: 4
   # Levenberg-Marquardt iterations per outer round (a round stops earlier when it converges).
   max_iterations: 40
+  # A round converges when an iteration lowers the cost by less than this fraction of it (Ceres'
+  # function_tolerance).
+  function_tolerance: 1.0e-7
   # Linear solver, both on SuiteSparse CHOLMOD: sparse_schur (landmarks eliminated first, the
   # keyframes' reduced system factored) or sparse_normal_cholesky (the whole normal equations).
   # The same solution; the Schur form was 10x faster per iteration on exp2 (docs/REFINE.md).

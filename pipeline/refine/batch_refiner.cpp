@@ -145,7 +145,7 @@ class Refinement {
     opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
     opt.max_num_iterations = cfg_.max_iterations;
     opt.num_threads = cfg_.threads > 0 ? cfg_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    opt.function_tolerance = 1e-7;
+    opt.function_tolerance = cfg_.function_tolerance;
     opt.minimizer_progress_to_stdout = false;
     opt.logging_type = ceres::SILENT;
     IterationReporter reporter;
