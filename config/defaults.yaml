@@ -156,6 +156,10 @@ refine:
   # A round converges when an iteration lowers the cost by less than this fraction of it (Ceres'
   # function_tolerance).
   function_tolerance: 1.0e-7
+  # Levenberg-Marquardt's first trust-region radius in each round (1 / the damping; Ceres' default
+  # 1e4). The damping is mu diag(J'J): a slow deformation of a long run (the along-track drift of a
+  # degenerate tunnel) has a tiny curvature against it, so a small radius holds it back.
+  initial_trust_region_radius: 1.0e4
   # Linear solver, both on SuiteSparse CHOLMOD: sparse_schur (landmarks eliminated first, the
   # keyframes' reduced system factored) or sparse_normal_cholesky (the whole normal equations).
   # The same solution; the Schur form was 10x faster per iteration on exp2 (docs/REFINE.md).

@@ -146,6 +146,8 @@ class Refinement {
     opt.max_num_iterations = cfg_.max_iterations;
     opt.num_threads = cfg_.threads > 0 ? cfg_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     opt.function_tolerance = cfg_.function_tolerance;
+    opt.initial_trust_region_radius = cfg_.initial_trust_region_radius;
+    opt.max_trust_region_radius = std::max(1e16, cfg_.initial_trust_region_radius);
     opt.minimizer_progress_to_stdout = false;
     opt.logging_type = ceres::SILENT;
     IterationReporter reporter;

@@ -31,6 +31,7 @@ refine::RefineConfig refineConfig(const Config& c) {
   k.outer_rounds = c.getInt("outer_rounds");
   k.max_iterations = c.getInt("max_iterations");
   k.function_tolerance = c.getDouble("function_tolerance");
+  k.initial_trust_region_radius = c.getDouble("initial_trust_region_radius");
   k.linear_solver = c.getString("linear_solver");
   if (k.linear_solver != "sparse_schur" && k.linear_solver != "sparse_normal_cholesky")
     throw ConfigError("refine.linear_solver: '" + k.linear_solver + "': expected sparse_schur or sparse_normal_cholesky");
@@ -76,6 +77,7 @@ refine::RefineConfig refineConfig(const Config& c) {
   positive(k.outer_rounds, "outer_rounds");
   positive(k.max_iterations, "max_iterations");
   positive(k.function_tolerance, "function_tolerance");
+  positive(k.initial_trust_region_radius, "initial_trust_region_radius");
   positive(k.plane_voxel_m, "plane_voxel_m");
   positive(k.rail_voxel_m, "rail_voxel_m");
   positive(k.plane_sigma_m, "plane_sigma_m");
