@@ -11,7 +11,6 @@ import json
 import os
 import platform
 import statistics
-import subprocess
 from pathlib import Path
 
 from report import dig  # scripts/report.py, beside this file
@@ -52,7 +51,20 @@ def stat(values, spec="{:.3f}"):
     return f"{spec.format(statistics.mean(v))} ± {spec.format(statistics.stdev(v))} (n={len(v)})"
 
 
-def machine():
+def revisions(runs, presets, seeds, modes):
+    """The git revisions of the stage binaries that made the runs (their manifests), not of the tree now."""
+    revs = set()
+    for preset in presets:
+        for seed in seeds:
+            for mode in modes:
+                for stage in ("odometry", "refine", "evaluate"):
+                    rev = dig(load(runs / f"{preset}-{seed}" / mode / stage / "manifest.json"), "tool", "git_revision")
+                    if rev:
+                        revs.add(rev)
+    return ", ".join(sorted(revs)) or "unknown"
+
+
+def machine(revs):
     cpu = "unknown CPU"
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -61,9 +73,9 @@ def machine():
                 break
     except OSError:
         pass
-    rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True).stdout.strip()
     load = " ".join(f"{x:.1f}" for x in os.getloadavg())
-    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; git {rev}; load average at the end {load}"
+    return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; stages built from git {revs}; "
+            f"load average when the tables were written {load}")
 
 
 def main():
@@ -82,6 +94,7 @@ def main():
     for preset in presets:
         for mode in modes:
             ate, rot, ref, lio, vio, refine_s = [], [], [], {k: [] for k in LIO_STEPS}, {k: [] for k in VIO_STEPS}, []
+            cpu_frame, realtime = [], []
             missing = []
             for seed in seeds:
                 run = runs / f"{preset}-{seed}" / mode
@@ -90,7 +103,10 @@ def main():
                     missing.append(f"seed {seed}: {last_error(run, 'odometry') or last_error(run, 'evaluate') or 'not run'}")
                     continue
                 if not (run / "refine" / "manifest.json").is_file():
-                    missing.append(f"seed {seed}, refine: {last_error(run, 'refine') or 'not run'}")
+                    why = last_error(run, "refine") or "not run"
+                    if mode == "vio":
+                        why = "the refinement needs the LiDAR features, which VIO alone does not make (" + why + ")"
+                    missing.append(f"seed {seed}, refine: {why}")
                 al = dig(ev, "trajectories", "odometry_frames", "against_truth", "se3_aligned", "ape")
                 ate.append(dig(al, "rmse"))
                 rot.append(dig(al, "rotation_deg", "rmse"))
@@ -106,6 +122,16 @@ def main():
                     if col:
                         vio[k].append(statistics.mean(col))
                 refine_s.append(dig(load(run / "refine" / "manifest.json"), "wall_s"))
+                # The odometry stage's CPU time per LiDAR frame and against the recording's length:
+                # what the machine's load does not inflate (the per-step columns are wall times).
+                om = load(run / "odometry" / "manifest.json")
+                t = dig(d, "columns", "t_s") or dig(v, "columns", "t_s")
+                frames = len(dig(d, "columns", "t_s") or []) or dig(om, "counts", "frames")
+                cpu = dig(om, "cpu_s")
+                if isinstance(cpu, (int, float)) and frames:
+                    cpu_frame.append(1000.0 * cpu / frames)
+                if isinstance(cpu, (int, float)) and t and len(t) > 1 and cpu > 0:
+                    realtime.append((t[-1] - t[0]) / cpu)
             if missing:
                 notes.append(f"{preset}, {mode}: " + "; ".join(missing))
             paper = PAPER_ATE_M.get((preset, mode))
@@ -114,7 +140,8 @@ def main():
             total = (vio if mode == "vio" else lio)["time_total_ms"]
             t3.append([preset, METHODS.get(mode, mode), *(stat(lio[k], "{:.1f}") for k in LIO_STEPS[:-1]),
                        *(stat(vio[k], "{:.1f}") for k in VIO_STEPS[:-1]),
-                       stat(total, "{:.1f}"), PAPER_TIME.get(mode, "–"), stat(refine_s, "{:.0f}")])
+                       stat(total, "{:.1f}"), PAPER_TIME.get(mode, "–"), stat(cpu_frame, "{:.1f}"),
+                       stat(realtime, "{:.2f}"), stat(refine_s, "{:.0f}")])
 
     def table(head, rows):
         return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + ["| " + " | ".join(r) + " |" for r in rows])
@@ -128,7 +155,7 @@ def main():
         f"{', '.join(f'`{m}`' for m in modes)}, `metroloc-refine` after each, `metroloc-evaluate --run`. "
         "Mean ± sample standard deviation over the seeds (n: the seeds that completed), not the best seed.",
         "",
-        f"Machine: {machine()}.",
+        f"Machine: {machine(revisions(runs, presets, seeds, modes))}.",
         "",
         "## Table II: ATE",
         "",
@@ -143,10 +170,12 @@ def main():
         "",
         "Per LiDAR frame (LIO: de-skew, features, matching, solve) and per image (VIO: tracking, LiDAR depth, solve, "
         "marginalisation), ms, the mean over the frames of a run, then over the seeds; refine: the stage's wall time (s). "
-        "The paper's per-frame totals on an i9-10980HK as quoted in issues 5 and 8.",
+        "The paper's per-frame totals on an i9-10980HK as quoted in issues 5 and 8. The step columns are wall "
+        "times, which a loaded machine inflates; `CPU per frame` (the odometry stage's CPU time over its LiDAR "
+        "frames, ms) and `x real time` (the recording's length over that CPU time) are not inflated by the load.",
         "",
         table(["sequence", "method", "deskew", "features", "match", "LIO solve", "track", "depth", "VIO solve", "marginalize",
-               "total per frame", "paper total", "refine (s)"], t3),
+               "total per frame", "paper total", "CPU per frame", "x real time", "refine (s)"], t3),
         "",
     ]
     if notes:
