@@ -194,4 +194,9 @@ TrackedFrame PointTracker::track(const GrayImageView& image, double t_s) {
   return out;
 }
 
+GrayImageView PointTracker::lastImage() const {
+  const cv::Mat& m = impl_->previous;
+  return {m.cols, m.rows, static_cast<int>(m.step), m.data};
+}
+
 }  // namespace metroloc::vision

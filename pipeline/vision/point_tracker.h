@@ -80,6 +80,9 @@ class PointTracker {
   ~PointTracker();
   // Tracks the previous frame's points into `image` (taken at t_s) and detects new ones.
   TrackedFrame track(const GrayImageView& image, double t_s);
+  // The last image tracked, after the contrast equalisation (valid until the next track()): what
+  // the line tracker works on.
+  GrayImageView lastImage() const;
 
  private:
   struct Impl;
