@@ -122,6 +122,25 @@ odometry:
     depth_max_plane_rms_m: 0.03
     lidar_depth_sigma_m: 0.05
     lidar_depth_sigma_rel: 0.01
+    # Line features (PL-VINS; vision/line_tracker.h, odometry/line_factors.h, docs/ODOMETRY.md):
+    # LSD segments at least min_length_px long, detected (on the image scaled by lsd_scale) when at
+    # least min_missing_to_detect of max_lines are missing, tracked by KLT along the segment; a
+    # line is triangulated once its anchor's and newest viewing planes are min_triangulation_deg
+    # apart, or from the LiDAR (lidar_depth): depth_samples points along its segment, at least 3
+    # of them with a depth, on a 3-D line within depth_max_rms_m (m), then with a prior on its
+    # endpoints' depths (sigmas as the points'); a line with an endpoint farther than outlier_px
+    # from it after a solve is removed.
+    lines:
+      enabled: false
+      max_lines: 40
+      min_missing_to_detect: 10
+      min_length_px: 40.0
+      lsd_scale: 0.5
+      min_triangulation_deg: 2.0
+      lidar_depth: true
+      depth_samples: 7
+      depth_max_rms_m: 0.05
+      outlier_px: 3.0
   # The IMU odometry of the fused mode (odometry/imu_centric_fuser.h): its window of states at the
   # LiDAR frame ends and iterations; the LIO relative constraint's covariance: this share of the
   # two frames' LiDAR pose covariances summed (consecutive frames share the map's error, which

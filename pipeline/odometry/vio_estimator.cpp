@@ -11,11 +11,14 @@
 #include <optional>
 #include <unordered_map>
 
+#include <Eigen/Eigenvalues>
+
 #include "imu/imu_factor.h"  // makePoseManifold
 #include "imu/imu_preintegrator.h"
 #include "imu/imu_propagator.h"
 #include "lidar/deskew.h"
 #include "odometry/imu_slice.h"
+#include "odometry/line_landmark.h"
 #include "odometry/odometry_costs.h"
 #include "odometry/state_blocks.h"
 #include "odometry/state_prior.h"
@@ -58,6 +61,19 @@ struct Feature {
   double lidar_inverse_depth = 0.0, lidar_sqrt_information = 0.0;
 };
 
+struct SegmentObservation {
+  VFrame* frame;
+  Eigen::Vector2d start_xy, end_xy;  // undistorted normalised endpoints
+};
+
+struct LineLandmark {
+  std::vector<SegmentObservation> obs;  // obs[0] is the anchor
+  double line[kLineParameters] = {0, 0, 0, 1, 0};  // in the anchor's camera frame (line_landmark.h)
+  bool initialised = false;
+  bool lidar = false;  // anchored with LiDAR depths along the segment (and a prior on them)
+  Eigen::Vector2d lidar_inverse_depth = Eigen::Vector2d::Zero(), lidar_sqrt_information = Eigen::Vector2d::Zero();
+};
+
 }  // namespace
 
 struct VioEstimator::Impl {
@@ -70,7 +86,9 @@ struct VioEstimator::Impl {
   std::deque<std::unique_ptr<VFrame>> window;
   MarginalPrior prior;
   std::unordered_map<std::uint64_t, Feature> features;
+  std::unordered_map<std::uint64_t, LineLandmark> lines;
   vision::LidarDepthImage depthImage;
+  bool depthImageCurrent = false;  // depthImage holds the LiDAR points of the newest image
   std::vector<Eigen::Vector3f> lidarWorld;  // the latest de-skewed LiDAR frame, world frame
   double lidarTime = -std::numeric_limits<double>::infinity();
   // Time spent de-skewing LiDAR frames since the last image: counted in the next image's times.
@@ -104,7 +122,9 @@ struct VioEstimator::Impl {
   // Depth of the newest frame's tracked points from the latest LiDAR frame.
   std::vector<double> associateDepth(const VFrame& f, const vision::TrackedFrame& tf) {
     std::vector<double> depth(tf.points.size(), std::numeric_limits<double>::quiet_NaN());
+    depthImageCurrent = false;
     if (!config.use_lidar_depth || lidarWorld.empty() || f.t_s - lidarTime > config.lidar_max_age_s) return depth;
+    depthImageCurrent = true;
     const Eigen::Isometry3f T_camera_world = (f.T() * T_imu_camera).inverse().cast<float>();
     thread_local std::vector<Eigen::Vector3f> pc;
     pc.resize(lidarWorld.size());
@@ -148,6 +168,99 @@ struct VioEstimator::Impl {
       }
     }
     return ft.initialised;
+  }
+
+  // The line of a feature from its anchor and newest views, when their viewing planes are far
+  // enough apart in angle and the anchor's endpoints lie in front of it within the depth range.
+  bool triangulate(LineLandmark& lf) const {
+    const SegmentObservation& a = lf.obs.front();
+    const SegmentObservation& b = lf.obs.back();
+    const Eigen::Isometry3d T_a_b = (a.frame->T() * T_imu_camera).inverse() * (b.frame->T() * T_imu_camera);
+    Eigen::Vector3d n, d;
+    const double angle =
+        triangulateLine(a.start_xy, a.end_xy, b.start_xy, b.end_xy, T_a_b.linear(), T_a_b.translation(), n, d);
+    if (angle < config.line_min_triangulation_deg * M_PI / 180.0) return false;
+    lineOfPluecker(n, d, lf.line);
+    return inDepthRange(lf);
+  }
+
+  bool inDepthRange(const LineLandmark& lf) const {
+    Eigen::Vector3d n, d;
+    plueckerOfLine(lf.line, n, d);
+    const SegmentObservation& a = lf.obs.front();
+    for (const Eigen::Vector2d& xy : {a.start_xy, a.end_xy}) {
+      const double z = depthOnLine(n, d, xy);
+      if (!(z > config.min_depth_m) || z > config.max_depth_m) return false;
+    }
+    return true;
+  }
+
+  // A line from the LiDAR depths at `line_depth_samples` points along a segment of the newest
+  // image: the 3-D points fitted by a line (rms at most line_depth_max_rms_m, the depths spread
+  // over half the segment at least), moved into the segment's viewing plane. False without.
+  bool lineFromDepth(const vision::TrackedLine& l, LineLandmark& lf) const {
+    const int n = config.line_depth_samples;
+    std::vector<Eigen::Vector3d> pts;
+    double tMin = 1.0, tMax = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double t = (k + 0.5) / n;
+      const Eigen::Vector2d uv = l.start_px + t * (l.end_px - l.start_px);
+      const Eigen::Vector2d xy = l.start_normalised + t * (l.end_normalised - l.start_normalised);
+      const vision::PointDepth d = depthImage.depthAt(uv, xy);
+      if (!d.valid()) continue;
+      pts.push_back(d.depth_m * Eigen::Vector3d(xy.x(), xy.y(), 1.0));
+      tMin = std::min(tMin, t), tMax = std::max(tMax, t);
+    }
+    if (pts.size() < 3 || tMax - tMin < 0.5) return false;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& p : pts) c += p;
+    c /= static_cast<double>(pts.size());
+    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+    for (const auto& p : pts) S += (p - c) * (p - c).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S / static_cast<double>(pts.size()));
+    if (std::sqrt(std::max(0.0, es.eigenvalues()[0] + es.eigenvalues()[1])) > config.line_depth_max_rms_m) return false;
+    const Eigen::Vector3d plane = Eigen::Vector3d(l.start_normalised.x(), l.start_normalised.y(), 1.0)
+                                      .cross(Eigen::Vector3d(l.end_normalised.x(), l.end_normalised.y(), 1.0))
+                                      .normalized();
+    const Eigen::Vector3d cp = c - c.dot(plane) * plane;
+    const Eigen::Vector3d dir = (es.eigenvectors().col(2) - es.eigenvectors().col(2).dot(plane) * plane).normalized();
+    LineLandmark out;
+    out.obs.push_back({nullptr, l.start_normalised, l.end_normalised});
+    lineOfPluecker(cp.cross(dir), dir, out.line);
+    if (!inDepthRange(out)) return false;
+    Eigen::Vector3d nn, dd;
+    plueckerOfLine(out.line, nn, dd);
+    std::copy(out.line, out.line + kLineParameters, lf.line);
+    const Eigen::Vector2d z(depthOnLine(nn, dd, l.start_normalised), depthOnLine(nn, dd, l.end_normalised));
+    for (int i = 0; i < 2; ++i) {
+      const double sigma = config.lidar_depth_sigma_m + config.lidar_depth_sigma_rel * z[i];
+      lf.lidar_inverse_depth[i] = 1.0 / z[i];
+      lf.lidar_sqrt_information[i] = z[i] * z[i] / sigma;
+    }
+    return true;
+  }
+
+  ceres::CostFunction* lineDepthPrior(const LineLandmark& lf) const {
+    return makeLineDepthPriorCost(lf.obs[0].start_xy, lf.obs[0].end_xy, lf.lidar_inverse_depth,
+                                  lf.lidar_sqrt_information);
+  }
+
+  bool usable(LineLandmark& lf) {
+    if (lf.obs.size() < 2) return false;
+    if (!lf.initialised) lf.initialised = triangulate(lf);
+    return lf.initialised;
+  }
+
+  // The line factor of observation k (0: the anchor's own, over the line alone).
+  ceres::CostFunction* lineCost(const LineLandmark& lf, std::size_t k) const {
+    const SegmentObservation& o = lf.obs[k];
+    return k == 0 ? makeAnchorLineCost(o.start_xy, o.end_xy, sqrtInfoReprojection())
+                  : makeLineReprojectionCost(o.start_xy, o.end_xy, T_imu_camera, sqrtInfoReprojection());
+  }
+
+  std::vector<double*> lineBlocks(LineLandmark& lf, std::size_t k) const {
+    if (k == 0) return {lf.line};
+    return {lf.obs[0].frame->pose, lf.obs[k].frame->pose, lf.line};
   }
 
   ceres::CostFunction* reprojection(const Feature& ft, std::size_t k) const {
@@ -200,8 +313,21 @@ struct VioEstimator::Impl {
         problem.AddResidualBlock(makeInverseDepthPriorCost(ft.lidar_inverse_depth, ft.lidar_sqrt_information), nullptr,
                                  &ft.inverse_depth);
     }
+    std::vector<LineLandmark*> usedLines;
+    int lineFactors = 0;
+    if (config.use_lines) {
+      for (auto& [id, lf] : lines) {
+        if (!usable(lf)) continue;
+        usedLines.push_back(&lf);
+        problem.AddParameterBlock(lf.line, kLineParameters, makeLineManifold());
+        ordering->AddElementToGroup(lf.line, 0);
+        for (std::size_t k = 0; k < lf.obs.size(); ++k, ++lineFactors)
+          problem.AddResidualBlock(lineCost(lf, k), new ceres::CauchyLoss(config.cauchy_whitened), lineBlocks(lf, k));
+        if (lf.lidar) problem.AddResidualBlock(lineDepthPrior(lf), nullptr, lf.line);
+      }
+    }
     ceres::Solver::Options options = solverOptions(config.max_iterations);
-    if (used.empty()) {
+    if (used.empty() && usedLines.empty()) {
       delete ordering;
       options.linear_solver_type = ceres::DENSE_QR;
     } else {
@@ -247,6 +373,42 @@ struct VioEstimator::Impl {
     }
     newest.diag.reprojection_rms_px = n > 0 ? std::sqrt(sq / n) : 0.0;
     newest.diag.outliers_removed = removed;
+    newest.diag.lines_used = static_cast<int>(usedLines.size());
+    newest.diag.line_factors = lineFactors;
+    removeLineOutliers(newest.diag);
+  }
+
+  // Line features whose endpoints lie farther than line_outlier_px from their projected line in
+  // some view, or that moved out of the depth range, are removed (their ids start anew).
+  void removeLineOutliers(VioDiagnostics& diag) {
+    double sq = 0.0;
+    int n = 0, removed = 0;
+    for (auto it = lines.begin(); it != lines.end();) {
+      LineLandmark& lf = it->second;
+      if (!lf.initialised || lf.obs.size() < 2) {
+        ++it;
+        continue;
+      }
+      bool bad = !inDepthRange(lf);
+      for (std::size_t k = 0; k < lf.obs.size() && !bad; ++k) {
+        std::unique_ptr<ceres::CostFunction> c(lineCost(lf, k));
+        const std::vector<double*> blocks = lineBlocks(lf, k);
+        double r[2];
+        c->Evaluate(blocks.data(), r, nullptr);
+        const double e0 = r[0] * config.pixel_sigma_px, e1 = r[1] * config.pixel_sigma_px;
+        sq += e0 * e0 + e1 * e1;
+        n += 2;
+        if (std::max(std::abs(e0), std::abs(e1)) > config.line_outlier_px) bad = true;
+      }
+      if (bad) {
+        ++removed;
+        it = lines.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    diag.line_residual_rms_px = n > 0 ? std::sqrt(sq / n) : 0.0;
+    diag.line_outliers_removed = removed;
   }
 
   VioOutput output(VFrame& f) {
@@ -289,11 +451,26 @@ struct VioEstimator::Impl {
           factors.push_back({costs.back().get(), nullptr, {&ft.inverse_depth}});
         }
       }
+      for (auto& [id, lf] : lines) {
+        if (lf.obs.front().frame != &a || !lf.initialised || lf.obs.size() < 2) continue;
+        drop.push_back(lf.line);
+        for (std::size_t k = 0; k < lf.obs.size(); ++k) {
+          costs.emplace_back(lineCost(lf, k));
+          losses.emplace_back(new ceres::CauchyLoss(config.cauchy_whitened));
+          factors.push_back({costs.back().get(), losses.back().get(), lineBlocks(lf, k)});
+        }
+        if (lf.lidar) {
+          costs.emplace_back(lineDepthPrior(lf));
+          factors.push_back({costs.back().get(), nullptr, {lf.line}});
+        }
+      }
       prior = marginalize(factors, drop);
       // Every feature anchored in the oldest frame leaves with it; seen again, it starts anew
       // (its observations so far are in the prior, not counted twice).
       for (auto it = features.begin(); it != features.end();)
         it = it->second.obs.front().frame == &a ? features.erase(it) : std::next(it);
+      for (auto it = lines.begin(); it != lines.end();)
+        it = it->second.obs.front().frame == &a ? lines.erase(it) : std::next(it);
       window[1]->diag.time_marginalize_ms += msSince(t0);
       out.push_back(output(a));
       window.pop_front();
@@ -320,6 +497,7 @@ void VioEstimator::initialize(const ImuState& start, const StateSigmas& s) {
   f->diag.t_s = start.t_s;
   impl_->window.clear();
   impl_->features.clear();
+  impl_->lines.clear();
   impl_->prior = marginalPriorOf(startPrior(*f, s), f->pose, f->sb);
   impl_->window.push_back(std::move(f));
 }
@@ -363,7 +541,8 @@ void VioEstimator::addLidarFrame(double t_start_s, double t_end_s, const std::ve
 
 void VioEstimator::setPosePrior(const LidarPoseConstraint& prior) { impl_->posePrior = prior; }
 
-std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vision::TrackedFrame& tf) {
+std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vision::TrackedFrame& tf,
+                                              const vision::TrackedLineFrame* lf) {
   Impl& I = *impl_;
   const auto t0 = Clock::now();
   const double cpu0 = threadCpuMs();
@@ -401,6 +580,14 @@ std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vis
   f.diag.lost_ransac = tf.stats.lost_ransac;
   f.diag.too_few_tracked = tf.stats.too_few_tracked;
   f.diag.time_track_ms = tf.stats.time_ms;
+  double cpuTrack = tf.stats.cpu_ms;
+  if (lf) {
+    f.diag.lines_tracked = lf->stats.tracked;
+    f.diag.lines_detected = lf->stats.detected;
+    f.diag.time_track_lines_ms = lf->stats.time_ms;
+    f.diag.time_track_ms += lf->stats.time_ms;
+    cpuTrack += lf->stats.cpu_ms;
+  }
 
   const auto tDepth = Clock::now();
   const double cpuDepth = threadCpuMs();
@@ -422,6 +609,17 @@ std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vis
     }
     ft.obs.push_back({&f, p.xy_normalised, depth[i]});
   }
+  if (lf && I.config.use_lines) {
+    for (const auto& l : lf->lines) {
+      LineLandmark& line = I.lines[l.id];
+      // As the points: a line not yet initialised moves its anchor to the first view with LiDAR depths.
+      if (I.config.line_lidar_depth && I.depthImageCurrent && !line.initialised && I.lineFromDepth(l, line)) {
+        line.obs.clear();
+        line.lidar = line.initialised = true;
+      }
+      line.obs.push_back({&f, l.start_normalised, l.end_normalised});
+    }
+  }
   // Features no longer tracked keep their observations until their anchor leaves the window.
 
   const auto tSolve = Clock::now();
@@ -430,12 +628,12 @@ std::vector<VioOutput> VioEstimator::addImage(std::size_t image_index, const vis
   I.posePrior.reset();
   f.diag.time_solve_ms = msSince(tSolve);
   f.diag.cpu_solve_ms = threadCpuMs() - cpuSolve;
-  f.diag.cpu_track_ms = tf.stats.cpu_ms;
+  f.diag.cpu_track_ms = cpuTrack;
   repropagateIfBiasesMoved(I.window);
   std::vector<VioOutput> out = I.marginalizeIfFull();
   f.diag.time_depth_ms += I.pendingLidarMs;
   f.diag.time_total_ms = msSince(t0) + f.diag.time_track_ms + I.pendingLidarMs;
-  f.diag.cpu_total_ms = threadCpuMs() - cpu0 + tf.stats.cpu_ms + I.pendingLidarCpuMs;
+  f.diag.cpu_total_ms = threadCpuMs() - cpu0 + cpuTrack + I.pendingLidarCpuMs;
   I.pendingLidarMs = I.pendingLidarCpuMs = 0.0;
   I.lastDiag = f.diag;
   return out;
@@ -446,6 +644,7 @@ std::vector<VioOutput> VioEstimator::flush() {
   for (auto& f : impl_->window) out.push_back(impl_->output(*f));
   impl_->window.clear();
   impl_->features.clear();
+  impl_->lines.clear();
   return out;
 }
 

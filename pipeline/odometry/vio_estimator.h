@@ -11,10 +11,18 @@
 //      first window frame that saw it, with an inverse depth: from the LiDAR where associated (and
 //      then also a prior on it), else triangulated once the anchor and the newest view are far
 //      enough apart; reprojection factors tie it to every later window frame that saw it;
-//   4. the window is solved: marginalization prior, IMU factors, reprojection factors (Cauchy
-//      loss), depth priors, and in the fused mode the IMU odometry's prediction of the newest state; features whose reprojection stays beyond `outlier_px` are removed;
-//   5. when the window is full the oldest state is marginalised with the features anchored in it
-//      (window_prior.h), and it is output.
+//   4. with `use_lines`, each tracked line segment (vision/line_tracker.h) is a line feature
+//      anchored in the camera frame of the first window frame that saw it, as an infinite line in
+//      the orthonormal representation (odometry/line_landmark.h), triangulated from the anchor and
+//      the newest view once their viewing planes are `line_min_triangulation_deg` apart, or from
+//      the LiDAR depths along its segment (then with a prior on them, as the points); line
+//      reprojection factors (line_factors.h) tie it to every window frame that saw it;
+//   5. the window is solved: marginalization prior, IMU factors, reprojection factors of points
+//      and lines (Cauchy loss), depth priors, and in the fused mode the IMU odometry's prediction
+//      of the newest state; features whose reprojection stays beyond `outlier_px` (lines:
+//      `line_outlier_px`) are removed;
+//   6. when the window is full the oldest state is marginalised with the point and line features
+//      anchored in it (window_prior.h), and it is output.
 // Its start is the same static alignment as the LIO's (the vehicle starts at rest): VINS-Mono's
 // visual-inertial initialisation (SfM, gravity and scale alignment) is not needed.
 #include <cstdint>
@@ -29,6 +37,7 @@
 #include "odometry/lio_estimator.h"  // ImuState, StateSigmas
 #include "vision/lidar_depth.h"
 #include "vision/pinhole_camera.h"
+#include "vision/line_tracker.h"
 #include "vision/point_tracker.h"
 
 namespace metroloc::odometry {
@@ -48,6 +57,16 @@ struct VioConfig {
   int lidar_point_stride = 1;           // every n-th LiDAR point is de-skewed and projected for depth
   double deskew_step_s = 0.001;
   vision::LidarDepthConfig depth;
+  // Line features (PL-VINS): used when the images' tracked lines are given and this is set.
+  bool use_lines = false;
+  double line_min_triangulation_deg = 2.0;  // angle between the anchor's and the newest viewing planes
+  double line_outlier_px = 3.0;             // endpoint distance to the line that removes it after a solve
+  // A line is anchored with the LiDAR (and a prior on its endpoints' depths, sigmas as the
+  // points') where line_depth_samples points along its segment give at least 3 depths spread over
+  // half of it that lie on a 3-D line within line_depth_max_rms_m.
+  bool line_lidar_depth = true;
+  int line_depth_samples = 7;
+  double line_depth_max_rms_m = 0.05;
 };
 
 struct VioDiagnostics {
@@ -61,12 +80,20 @@ struct VioDiagnostics {
   int reprojection_factors = 0;
   int outliers_removed = 0;
   double reprojection_rms_px = 0.0;
+  // Lines: segments tracked into this image and detected in it; line features with factors in
+  // this solve, their reprojection factors (an anchor observation counts), those removed after it,
+  // the rms distance of the segments' endpoints to their lines before the removal.
+  int lines_tracked = 0, lines_detected = 0;
+  int lines_used = 0, line_factors = 0, line_outliers_removed = 0;
+  double line_residual_rms_px = 0.0;
   int iterations = 0;
   bool visually_constrained = false;  // at least `min` features in the solve
   // Wall-clock times of the steps, and the CPU time of the whole image (tracking included) on the
   // calling thread: on a shared machine the wall clock also counts other processes' time. The
   // de-skew of the LiDAR frames since the previous image counts in time_depth_ms and the totals.
-  double time_track_ms = 0, time_depth_ms = 0, time_solve_ms = 0, time_marginalize_ms = 0, time_total_ms = 0;
+  // time_track_ms and cpu_track_ms are points and lines; time_track_lines_ms the lines' part.
+  double time_track_ms = 0, time_track_lines_ms = 0, time_depth_ms = 0, time_solve_ms = 0, time_marginalize_ms = 0,
+         time_total_ms = 0;
   double cpu_track_ms = 0, cpu_depth_ms = 0, cpu_solve_ms = 0, cpu_total_ms = 0;
 };
 
@@ -95,7 +122,9 @@ class VioEstimator {
   // The IMU odometry's prediction for the next image's state (fused mode); used once.
   void setPosePrior(const LidarPoseConstraint& prior);
   // One tracked image at t_s (IMU time). Returns the states that left the window (zero or one).
-  std::vector<VioOutput> addImage(std::size_t image_index, const vision::TrackedFrame& frame);
+  // `lines`: the image's tracked line segments (used with config.use_lines; may be null).
+  std::vector<VioOutput> addImage(std::size_t image_index, const vision::TrackedFrame& frame,
+                                  const vision::TrackedLineFrame* lines = nullptr);
   std::vector<VioOutput> flush();
 
   ImuState latest() const;

@@ -160,6 +160,10 @@ void runFusedOdometry(StageContext& ctx) {
   odometry::VioEstimator vio(vioCfg, noise, earth, camera, isometryOf(rig.camera->T_imu_camera),
                              isometryOf(rig.lidar.T_imu_lidar));
   vision::PointTracker tracker(trackCfg, camera);
+  const std::optional<vision::LineTrackerConfig> lineCfg = lineTrackerConfigOf(cfg);
+  std::unique_ptr<vision::LineTracker> lineTracker;
+  if (lineCfg) lineTracker = std::make_unique<vision::LineTracker>(*lineCfg, camera);
+  vision::TrackedLineFrame lines;
   cv::setNumThreads(ctx.threads());
   // The VIO starts at the first image after the start (the vehicle is at rest there).
   std::size_t nextImage = 0;
@@ -286,10 +290,10 @@ void runFusedOdometry(StageContext& ctx) {
         const auto anchor = vioPoseAt(vioPoses, fuser.newest().t_s);
         if (anchor) vio.setPosePrior(priorFrom(timedPrediction(t), fuser.newest().T_world_imu, *anchor));
       }
-      const auto tf = trackIngestImage(ctx, in, nextImage, camera, tracker, undecodable);
+      const auto tf = trackIngestImage(ctx, in, nextImage, camera, tracker, undecodable, lineTracker.get(), &lines);
       ++nextImage;
       if (!tf) continue;
-      for (auto& v : vio.addImage(nextImage - 1, *tf)) {
+      for (auto& v : vio.addImage(nextImage - 1, *tf, lineTracker ? &lines : nullptr)) {
         vioPoses.push_back({v.state.t_s, v.state.T_world_imu, v.diagnostics.visually_constrained});
         vioDiag.push_back(v.diagnostics);
         vioBiases.push_back({v.state.accel_bias, v.state.gyro_bias});

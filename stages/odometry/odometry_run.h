@@ -16,6 +16,7 @@
 #include "odometry/vio_estimator.h"
 #include "odometry/start_alignment.h"
 #include "stagekit/stage.h"
+#include "vision/line_tracker.h"
 #include "vision/pinhole_camera.h"
 #include "vision/point_tracker.h"
 
@@ -37,12 +38,15 @@ void writeGeorefJson(const std::filesystem::path& file, const odometry::StartAli
 odometry::LioConfig lioConfigOf(const Config& c, const Rig& rig);
 odometry::VioConfig vioConfigOf(const Config& c);
 vision::PointTrackerConfig trackerConfigOf(const Config& c);
+// The line tracker's keys (odometry.vio.lines); nullopt when lines are off.
+std::optional<vision::LineTrackerConfig> lineTrackerConfigOf(const Config& c);
 vision::PinholeCamera pinholeOf(const CameraRig& cam);
 // Image i of the ingest decoded and tracked; nullopt (a warning the first time) when it cannot be
-// decoded or does not match the rig's camera size.
+// decoded or does not match the rig's camera size. With a line tracker, its segments in `lines`.
 std::optional<vision::TrackedFrame> trackIngestImage(StageContext& ctx, const IngestReader& in, std::size_t i,
                                                      const vision::PinholeCamera& camera, vision::PointTracker& tracker,
-                                                     std::size_t& undecodable);
+                                                     std::size_t& undecodable, vision::LineTracker* lineTracker = nullptr,
+                                                     vision::TrackedLineFrame* lines = nullptr);
 // glibc keeps image-sized buffers on the heap (OpenCV's temporaries; docs/BENCHMARKS.md).
 void keepImageBuffersOnHeap();
 // vio_diagnostics.json: a column per VioDiagnostics field, the biases of each state.

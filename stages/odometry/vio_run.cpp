@@ -20,6 +20,7 @@
 #include "odometry_run.h"
 #include "stagekit/json_io.h"
 #include "stagekit/errors.h"
+#include "vision/line_tracker.h"
 #include "vision/point_tracker.h"
 
 namespace fs = std::filesystem;
@@ -41,6 +42,13 @@ odometry::VioConfig vioConfigOf(const Config& c) {
   k.depth.min_points = c.getInt("vio.depth_min_points");
   k.depth.max_plane_rms_m = c.getDouble("vio.depth_max_plane_rms_m");
   k.lidar_point_stride = c.getInt("vio.lidar_point_stride");
+  k.use_lines = c.getBool("vio.lines.enabled");
+  k.line_min_triangulation_deg = c.getDouble("vio.lines.min_triangulation_deg");
+  k.line_outlier_px = c.getDouble("vio.lines.outlier_px");
+  k.line_lidar_depth = c.getBool("vio.lines.lidar_depth");
+  k.line_depth_samples = c.getInt("vio.lines.depth_samples");
+  k.line_depth_max_rms_m = c.getDouble("vio.lines.depth_max_rms_m");
+  if (k.line_depth_samples < 3) throw ConfigError("odometry.vio.lines.depth_samples: must be >= 3");
   if (k.lidar_point_stride < 1) throw ConfigError("odometry.vio.lidar_point_stride: must be >= 1");
   auto positive = [](double v, const char* key) {
     if (!(v > 0)) throw ConfigError(std::string("odometry.vio.") + key + ": must be > 0");
@@ -51,6 +59,23 @@ odometry::VioConfig vioConfigOf(const Config& c) {
   positive(k.outlier_px, "outlier_px");
   positive(k.max_iterations, "max_iterations");
   positive(k.depth.search_radius_px, "depth_search_radius_px");
+  positive(k.line_min_triangulation_deg, "lines.min_triangulation_deg");
+  positive(k.line_outlier_px, "lines.outlier_px");
+  positive(k.line_depth_max_rms_m, "lines.depth_max_rms_m");
+  return k;
+}
+
+std::optional<vision::LineTrackerConfig> lineTrackerConfigOf(const Config& c) {
+  if (!c.getBool("vio.lines.enabled")) return std::nullopt;
+  vision::LineTrackerConfig k;
+  k.max_lines = c.getInt("vio.lines.max_lines");
+  k.min_missing_to_detect = c.getInt("vio.lines.min_missing_to_detect");
+  k.min_length_px = c.getDouble("vio.lines.min_length_px");
+  k.lsd_scale = c.getDouble("vio.lines.lsd_scale");
+  k.klt_window_px = c.getInt("vio.klt_window_px");
+  if (k.max_lines <= 0) throw ConfigError("odometry.vio.lines.max_lines: must be > 0");
+  if (!(k.min_length_px > 0)) throw ConfigError("odometry.vio.lines.min_length_px: must be > 0");
+  if (!(k.lsd_scale > 0) || k.lsd_scale > 1) throw ConfigError("odometry.vio.lines.lsd_scale: must be in (0, 1]");
   return k;
 }
 
@@ -80,7 +105,8 @@ vision::PinholeCamera pinholeOf(const CameraRig& cam) {
 
 std::optional<vision::TrackedFrame> trackIngestImage(StageContext& ctx, const IngestReader& in, std::size_t i,
                                                      const vision::PinholeCamera& camera, vision::PointTracker& tracker,
-                                                     std::size_t& undecodable) {
+                                                     std::size_t& undecodable, vision::LineTracker* lineTracker,
+                                                     vision::TrackedLineFrame* lines) {
   const auto bytes = in.cameraImageBytes(i);
   cv::Mat img;
   const auto& e = in.cameraImages()[i];
@@ -98,7 +124,9 @@ std::optional<vision::TrackedFrame> trackIngestImage(StageContext& ctx, const In
                ", skipped (and any others like it)");
     return std::nullopt;
   }
-  return tracker.track({img.cols, img.rows, static_cast<int>(img.step), img.data}, e.t_s);
+  vision::TrackedFrame tf = tracker.track({img.cols, img.rows, static_cast<int>(img.step), img.data}, e.t_s);
+  if (lineTracker && lines) *lines = lineTracker->track(tracker.lastImage(), e.t_s);
+  return tf;
 }
 
 void keepImageBuffersOnHeap() {
@@ -133,11 +161,18 @@ void writeVioDiagnostics(const fs::path& file, const std::vector<odometry::VioDi
   col("reprojection_factors", [](const D& x, std::size_t) { return x.reprojection_factors; });
   col("outliers_removed", [](const D& x, std::size_t) { return x.outliers_removed; });
   col("reprojection_rms_px", [](const D& x, std::size_t) { return x.reprojection_rms_px; });
+  col("lines_tracked", [](const D& x, std::size_t) { return x.lines_tracked; });
+  col("lines_detected", [](const D& x, std::size_t) { return x.lines_detected; });
+  col("lines_used", [](const D& x, std::size_t) { return x.lines_used; });
+  col("line_factors", [](const D& x, std::size_t) { return x.line_factors; });
+  col("line_outliers_removed", [](const D& x, std::size_t) { return x.line_outliers_removed; });
+  col("line_residual_rms_px", [](const D& x, std::size_t) { return x.line_residual_rms_px; });
   col("visually_constrained", [](const D& x, std::size_t) { return x.visually_constrained; });
   col("iterations", [](const D& x, std::size_t) { return x.iterations; });
   col("accel_bias_m_s2", [&](const D&, std::size_t i) { return vec3(biases[i].first); });
   col("gyro_bias_rad_s", [&](const D&, std::size_t i) { return vec3(biases[i].second); });
   col("time_track_ms", [](const D& x, std::size_t) { return x.time_track_ms; });
+  col("time_track_lines_ms", [](const D& x, std::size_t) { return x.time_track_lines_ms; });
   col("time_depth_ms", [](const D& x, std::size_t) { return x.time_depth_ms; });
   col("time_solve_ms", [](const D& x, std::size_t) { return x.time_solve_ms; });
   col("time_marginalize_ms", [](const D& x, std::size_t) { return x.time_marginalize_ms; });
@@ -175,6 +210,10 @@ void runVisualInertialOdometry(StageContext& ctx) {
                              isometryOf(rig.lidar.T_imu_lidar));
   vio.initialize(start.state, start.sigmas);
   vision::PointTracker tracker(trackCfg, camera);
+  const std::optional<vision::LineTrackerConfig> lineCfg = lineTrackerConfigOf(cfg);
+  std::unique_ptr<vision::LineTracker> lineTracker;
+  if (lineCfg) lineTracker = std::make_unique<vision::LineTracker>(*lineCfg, camera);
+  vision::TrackedLineFrame lines;
   cv::setNumThreads(ctx.threads());  // OpenCV's own parallel loops keep to the stage's --threads
 
   const auto frames = in.lidarFrames();
@@ -233,9 +272,9 @@ void runVisualInertialOdometry(StageContext& ctx) {
       ++nextFrame;
     }
     if (!feedImu(t)) break;  // the IMU ends before this image
-    const auto tf = trackIngestImage(ctx, in, i, camera, tracker, undecodable);
+    const auto tf = trackIngestImage(ctx, in, i, camera, tracker, undecodable, lineTracker.get(), &lines);
     if (!tf) continue;
-    emit(vio.addImage(i, *tf));
+    emit(vio.addImage(i, *tf, lineTracker ? &lines : nullptr));
     progress.update(i - first + 1);
   }
   emit(vio.flush());
