@@ -116,6 +116,24 @@ class Odometry(TmpCase):
                           "--set", "odometry.vio.pixel_sigma_px=0"])
         self.assertEqual(r.returncode, 2, r.stderr)
         self.assertIn("odometry.vio.pixel_sigma_px", r.stderr)
+        # With line features (off by default): lines are tracked and used, the diagnostics say so,
+        # and the accuracy bound still holds.
+        r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--threads", "1", "--set", "odometry.mode=vio",
+                          "--set", "odometry.vio.lines.enabled=true"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = self.run_cmd([EVALUATE, "--run", run, "--quiet", "--threads", "2"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        rep = json.loads((run / "evaluate" / "report.json").read_text())
+        ate_lines = rep["trajectories"]["odometry_frames"]["against_truth"]["se3_aligned"]["ape"]["rmse"]
+        print(f"VIO with lines ATE (SE(3)) seed {VIO_SEED}: {ate_lines:.3f} m (bound {bound:.3f})")
+        self.assertLess(ate_lines, bound)
+        vio = json.loads((run / "odometry" / "vio_diagnostics.json").read_text())
+        validator("odometry_vio_diagnostics.schema.json").validate(vio)
+        cols = vio["columns"]
+        n = vio["frames"]
+        self.assertGreater(sorted(cols["lines_tracked"])[n // 2], 5)
+        self.assertGreater(sorted(cols["lines_used"])[n // 2], 0)
+        self.assertLess(sorted(cols["line_residual_rms_px"])[n // 2], 1.5)
 
     def mode_ate(self, run, mode):
         """metroloc-odometry in `mode` on `run`; its frames.tum's SE(3)-aligned ATE against the truth."""
