@@ -175,10 +175,13 @@ refine:
   # A round converges when an iteration lowers the cost by less than this fraction of it (Ceres'
   # function_tolerance).
   function_tolerance: 1.0e-7
-  # Levenberg-Marquardt's first trust-region radius in each round (1 / the damping; Ceres' default
-  # 1e4). The damping is mu diag(J'J): a slow deformation of a long run (the along-track drift of a
-  # degenerate tunnel) has a tiny curvature against it, so a small radius holds it back.
-  initial_trust_region_radius: 1.0e4
+  # Levenberg-Marquardt's first trust-region radius in each round (1 / the damping mu; Ceres'
+  # default is 1e4). The damping is mu diag(J'J), and diag(J'J) at a keyframe is its landmarks'
+  # information: a slow deformation of a long run (the along-track drift of a degenerate tunnel),
+  # which only the IMU's small curvature resists, is held back unless mu is far below that ratio.
+  # 1e12 starts each round as Gauss-Newton; a failed or poor step shrinks the radius as usual.
+  # exp3 seed 7: 8.07 m -> 4.10 m georeferenced; exp2 seeds 108-110 unchanged (docs/REFINE.md).
+  initial_trust_region_radius: 1.0e12
   # Linear solver, both on SuiteSparse CHOLMOD: sparse_schur (landmarks eliminated first, the
   # keyframes' reduced system factored) or sparse_normal_cholesky (the whole normal equations).
   # The same solution; the Schur form was 10x faster per iteration on exp2 (docs/REFINE.md).

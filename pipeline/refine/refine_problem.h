@@ -54,7 +54,7 @@ struct RefineConfig {
   int outer_rounds = 3;               // re-associate landmarks, then solve; this many times
   int max_iterations = 15;            // Levenberg-Marquardt iterations per round
   double function_tolerance = 1e-7;   // a round converges when the cost falls by less than this fraction
-  double initial_trust_region_radius = 1e4;  // Levenberg-Marquardt's first radius each round (1 / damping)
+  double initial_trust_region_radius = 1e12;  // Levenberg-Marquardt's first radius each round (1 / damping)
   int threads = 0;                    // 0: all cores
   // "sparse_schur" (landmarks eliminated first, the keyframes' reduced system factored by
   // CHOLMOD) or "sparse_normal_cholesky" (CHOLMOD on the whole normal equations). Same solution;
