@@ -83,6 +83,16 @@ odometry:
   range_noise_m: -1.0
   # Write odometry/features.bin (the per-frame point clusters refinement uses).
   write_features: true
+  # A segment of the run (mode lio; docs/ODOMETRY.md, "Segments"; scripts/odometry_segments.py
+  # prepares and joins them): from start_s to end_s, seconds after the first IMU reading (end_s 0: to
+  # the end). start_s 0 starts at rest from the RTK fixes, as a whole run; start_s > 0 starts from
+  # start_state, a metroloc.odometry_start_state/1 file (pose, velocity, biases and their sigmas, the
+  # georeference of their frame; a path relative to the run folder), carried by the IMU to the
+  # segment's first LiDAR frame end.
+  segment:
+    start_s: 0.0
+    end_s: 0.0
+    start_state: ""
   # MetroVIO (mode vio, docs/ODOMETRY.md): the point front end (VINS-Mono's tracker) and the
   # visual-inertial sliding window with LiDAR depth.
   vio:

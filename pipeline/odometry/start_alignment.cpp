@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "imu/earth_model.h"
+#include "imu/imu_propagator.h"
 
 namespace metroloc::odometry {
 
@@ -117,6 +118,29 @@ StartAlignment alignStart(const std::vector<imu::ImuMeasurement>& imu, const std
   a.sigmas.gyro_bias_rad_s = std::hypot(cfg.gyro_noise_rad_s_sqrt_hz / std::sqrt(restS), cfg.gyro_bias_prior_rad_s);
   a.sigmas.roll_pitch_rad = 0.002;  // the accelerometer bias across gravity (about 2 mg) tilts the estimate
   return a;
+}
+
+ImuState carryStateForward(const ImuState& state, const std::vector<imu::ImuMeasurement>& imu, double t_s,
+                           const Eigen::Vector3d& g_world) {
+  if (t_s < state.t_s) throw std::runtime_error("the state (t " + fmt(state.t_s) + " s) is after the time it is wanted at (" + fmt(t_s) + " s)");
+  imu::NavState s;
+  s.t_s = state.t_s;
+  s.R_world_imu = state.T_world_imu.linear();
+  s.p_world_imu = state.T_world_imu.translation();
+  s.v_world = state.v_world;
+  imu::ImuPropagator prop(s, state.accel_bias, state.gyro_bias, g_world);
+  // From the last reading at or before the state's time (its rates are interpolated to that time).
+  std::size_t first = 0;
+  while (first + 1 < imu.size() && imu[first + 1].t_s <= state.t_s) ++first;
+  double last = -1e300;
+  for (std::size_t i = first; i < imu.size(); ++i) prop.integrate(imu[i]), last = imu[i].t_s;
+  if (last < t_s) throw std::runtime_error("the IMU readings end before " + fmt(t_s) + " s");
+  const imu::NavState n = prop.stateAt(t_s);
+  ImuState out = state;
+  out.t_s = t_s;
+  out.T_world_imu = n.T_world_imu();
+  out.v_world = n.v_world;
+  return out;
 }
 
 }  // namespace metroloc::odometry

@@ -62,4 +62,12 @@ struct StartAlignment {
 StartAlignment alignStart(const std::vector<imu::ImuMeasurement>& imu, const std::vector<GnssObservation>& fixes,
                           const Eigen::Vector3d& lever_arm_imu_m, double t_state_s, const StartAlignmentConfig& config);
 
+// The start of a segment of a run (docs/ODOMETRY.md, "Segments"): a given state (from another pass
+// over the run) carried by strapdown propagation with `imu` (raw readings, biases held at the
+// state's) from its time to t_s, the segment's first LiDAR frame end. `g_world` is the gravity
+// there. Over the fraction of a second this spans the Earth's rate is left in (7e-5 rad/s x 0.1 s).
+// Throws std::runtime_error when t_s is before the state or `imu` does not reach t_s.
+ImuState carryStateForward(const ImuState& state, const std::vector<imu::ImuMeasurement>& imu, double t_s,
+                           const Eigen::Vector3d& g_world);
+
 }  // namespace metroloc::odometry

@@ -16,6 +16,10 @@ int main(int argc, char** argv) {
     const std::string mode = ctx.stageConfig().getString("mode");
     if (mode != "lio" && mode != "vio" && mode != "fused")
       throw ConfigError("odometry.mode: '" + mode + "' is not one of lio, vio, fused");
+    const Config& c = ctx.stageConfig();
+    if (mode != "lio" && (c.getDouble("segment.start_s") != 0 || c.getDouble("segment.end_s") != 0 ||
+                          !c.getString("segment.start_state").empty()))
+      throw ConfigError("odometry.segment: only mode lio runs in segments (mode is '" + mode + "')");
     ctx.requireStage("ingest");
     if (mode == "vio")
       runVisualInertialOdometry(ctx);

@@ -1,5 +1,6 @@
 #include "odometry_run.h"
 #include "lio_output_writer.h"
+#include "segment_start.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -130,6 +131,35 @@ void writeGeorefJson(const fs::path& file, const odometry::StartAlignment& start
   writeJsonFile(file, g);
 }
 
+namespace {
+
+// A segment's start (docs/ODOMETRY.md, "Segments"): the state file's state carried by the IMU to
+// the segment's first frame end, at most a second (it is written for the segment's start time).
+odometry::StartAlignment segmentStart(StageContext& ctx, const IngestReader& in, const OdometrySegment& segment,
+                                      double t_first_frame_end_s) {
+  const fs::path& file = segment.start_state;
+  ctx.readInput(fs::absolute(file));
+  odometry::StartAlignment start = readStartState(file);
+  const double dt = t_first_frame_end_s - start.state.t_s;
+  if (dt < 0 || dt > 1.0)
+    throw InputError(file.string() + ": t_s: " + std::to_string(start.state.t_s) + " is " + std::to_string(dt) +
+                     " s before the segment's first LiDAR frame end (" + std::to_string(t_first_frame_end_s) +
+                     "): expected 0 to 1 s (the state at odometry.segment.start_s)");
+  std::vector<imu::ImuMeasurement> imu;
+  for (const auto& s : in.imuBetween(start.state.t_s - 0.05, t_first_frame_end_s + 0.05)) imu.push_back(measurementOf(s));
+  const imu::EarthModel earth(start.lat_deg, start.lon_deg, start.h_m, start.georeferenced, true);
+  try {
+    start.state = odometry::carryStateForward(start.state, imu, t_first_frame_end_s,
+                                              earth.gravity_world(start.state.T_world_imu.translation()));
+  } catch (const std::runtime_error& e) {
+    throw InputError((in.dir() / "imu.bin").string() + ": the segment's start state: " + e.what());
+  }
+  ctx.count("segment_start_t_s", start.state.t_s);
+  return start;
+}
+
+}  // namespace
+
 void runLidarInertialOdometry(StageContext& ctx) {
   const fs::path ingestDir = ctx.runDir() / "ingest";
   const Rig rig = readRigFile(ingestDir / "rig.yaml");
@@ -140,12 +170,18 @@ void runLidarInertialOdometry(StageContext& ctx) {
   if (frames.empty()) throw InputError((ingestDir / "lidar_index.bin").string() + ": no LiDAR frames");
   if (imuAll.size() < 2) throw InputError((ingestDir / "imu.bin").string() + ": fewer than two IMU samples");
 
-  // The first frame whose start follows the first IMU sample.
+  // The segment of the run (all of it unless odometry.segment says otherwise), and its first frame:
+  // the first whose start follows the first IMU sample and the segment's start.
+  const OdometrySegment segment = segmentOf(ctx.stageConfig(), ctx.runDir(), imuAll.front().t_s);
+  const double firstStart = std::max(imuAll.front().t_s, segment.start_t_s);
   std::size_t first = 0;
-  while (first < frames.size() && frames[first].t_start_s < imuAll.front().t_s) ++first;
-  if (first >= frames.size()) throw InputError((ingestDir / "lidar_index.bin").string() + ": no LiDAR frame after the first IMU sample");
+  while (first < frames.size() && frames[first].t_start_s < firstStart) ++first;
+  if (first >= frames.size())
+    throw InputError((ingestDir / "lidar_index.bin").string() + ": no LiDAR frame after " +
+                     (segment.start_state.empty() ? "the first IMU sample" : "odometry.segment.start_s"));
   const auto frameEnd = [&](std::size_t i) { return frames[i].t_start_s + frames[i].sweep_s; };
-  const odometry::StartAlignment start = alignRunStart(ctx, in, rig, frameEnd(first));
+  const odometry::StartAlignment start =
+      segment.start_state.empty() ? alignRunStart(ctx, in, rig, frameEnd(first)) : segmentStart(ctx, in, segment, frameEnd(first));
 
   const imu::EarthModel earth(start.lat_deg, start.lon_deg, start.h_m, start.georeferenced, true);
   odometry::LioEstimator lio(config, imuNoiseOf(rig), earth, isometryOf(rig.lidar.T_imu_lidar));
@@ -169,6 +205,7 @@ void runLidarInertialOdometry(StageContext& ctx) {
   std::size_t lost = 0;
   for (std::size_t i = first; i < frames.size(); ++i) {
     const double tEnd = frameEnd(i);
+    if (tEnd > segment.end_t_s) break;
     if (i > first && tEnd <= frameEnd(i - 1)) continue;
     while (nextImu < imuAll.size() && imuAll[nextImu].t_s <= tEnd + 0.02) lio.addImu(measurementOf(imuAll[nextImu++]));
     if (imuAll[nextImu - 1].t_s < tEnd) break;  // the IMU ends before this frame does
