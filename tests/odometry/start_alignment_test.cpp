@@ -78,5 +78,41 @@ TEST(StartAlignment, WithoutFixesTheFrameIsGravityAlignedAndSaysSo) {
   EXPECT_NEAR(Eigen::AngleAxisd(a.state.T_world_imu.linear()).angle(), 0.0, 1e-9);
 }
 
+// A segment's start state carried to its first frame end: a level vehicle on a circle (constant
+// speed and yaw rate), readings with the state's biases added; the state between two readings.
+TEST(CarryStateForward, FollowsACircleAndRemovesTheStatesBiases) {
+  const double v = 10.0, w = 0.05, psi0 = 0.7, t0 = 100.0025;
+  const Eigen::Vector3d g(0, 0, -9.79), ba(0.02, -0.01, 0.005), bg(1e-4, -2e-4, 3e-4), p0(5, -3, 2);
+  auto yaw = [&](double t) { return Eigen::AngleAxisd(psi0 + w * (t - t0), Eigen::Vector3d::UnitZ()).toRotationMatrix(); };
+  std::vector<imu::ImuMeasurement> imu;
+  for (int i = 0; i <= 60; ++i) {
+    imu::ImuMeasurement m;
+    m.t_s = 100.0 + 0.005 * i;
+    m.gyro_rad_s = Eigen::Vector3d(0, 0, w) + bg;
+    m.accel_m_s2 = Eigen::Vector3d(0, v * w, 0) - yaw(m.t_s).transpose() * g + ba;  // centripetal, less gravity
+    imu.push_back(m);
+  }
+  ImuState s;
+  s.t_s = t0;
+  s.T_world_imu.linear() = yaw(t0);
+  s.T_world_imu.translation() = p0;
+  s.v_world = yaw(t0) * Eigen::Vector3d(v, 0, 0);
+  s.accel_bias = ba;
+  s.gyro_bias = bg;
+  const double t1 = 100.2;
+  const ImuState e = carryStateForward(s, imu, t1, g);
+  const double psi1 = psi0 + w * (t1 - t0);
+  const Eigen::Vector3d p1 = p0 + v / w * Eigen::Vector3d(std::sin(psi1) - std::sin(psi0), std::cos(psi0) - std::cos(psi1), 0);
+  EXPECT_DOUBLE_EQ(e.t_s, t1);
+  EXPECT_LT((e.T_world_imu.translation() - p1).norm(), 1e-4);
+  EXPECT_LT((e.v_world - v * Eigen::Vector3d(std::cos(psi1), std::sin(psi1), 0)).norm(), 1e-4);
+  EXPECT_LT(Eigen::AngleAxisd(e.T_world_imu.linear().transpose() * yaw(t1)).angle(), 1e-8);
+  EXPECT_EQ(e.accel_bias, ba);
+  EXPECT_EQ(e.gyro_bias, bg);
+  // Wanted before the state, or after the readings end: refused.
+  EXPECT_THROW(carryStateForward(s, imu, t0 - 0.01, g), std::runtime_error);
+  EXPECT_THROW(carryStateForward(s, imu, 100.5, g), std::runtime_error);
+}
+
 }  // namespace
 }  // namespace metroloc::odometry
