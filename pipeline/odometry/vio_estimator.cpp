@@ -1,4 +1,5 @@
 #include "odometry/vio_estimator.h"
+#include "vision/step_clock.h"
 
 #include <ceres/ceres.h>
 
@@ -29,13 +30,9 @@ namespace metroloc::odometry {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
+using Clock = vision::StepClock;
+using vision::msSince;
+using vision::threadCpuMs;
 constexpr std::size_t kNoImage = std::numeric_limits<std::size_t>::max();
 constexpr int kMinFeaturesConstrained = 10;
 

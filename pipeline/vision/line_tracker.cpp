@@ -1,4 +1,5 @@
 #include "vision/line_tracker.h"
+#include "vision/step_clock.h"
 
 #include <algorithm>
 #include <chrono>
@@ -14,13 +15,7 @@
 namespace metroloc::vision {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
+using Clock = StepClock;
 constexpr double kDegToRad = M_PI / 180.0;
 
 // Clips the segment a-b to the box [lo, hi] (Liang-Barsky); false when nothing is left.

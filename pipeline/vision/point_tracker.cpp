@@ -1,4 +1,5 @@
 #include "vision/point_tracker.h"
+#include "vision/step_clock.h"
 
 #include <algorithm>
 #include <chrono>
@@ -13,13 +14,7 @@
 namespace metroloc::vision {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
+using Clock = StepClock;
 }  // namespace
 
 struct PointTracker::Impl {
