@@ -201,10 +201,7 @@ TrackedLineFrame LineTracker::track(const GrayImageView& image, double t_s) {
   Impl& I = *impl_;
   const auto t0 = Clock::now();
   const double cpu0 = threadCpuMs();
-  if (image.width != I.camera.width_px || image.height != I.camera.height_px)
-    throw std::invalid_argument("LineTracker: image is " + std::to_string(image.width) + "x" +
-                                std::to_string(image.height) + ", the camera " + std::to_string(I.camera.width_px) +
-                                "x" + std::to_string(I.camera.height_px));
+  checkImageMatchesCamera("LineTracker", image, I.camera);
   const cv::Mat img(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.data),
                     static_cast<std::size_t>(image.stride));
   TrackedLineFrame out;

@@ -153,14 +153,18 @@ PointTracker::PointTracker(const PointTrackerConfig& config, const PinholeCamera
 
 PointTracker::~PointTracker() = default;
 
+void checkImageMatchesCamera(const char* who, const GrayImageView& image, const PinholeCamera& camera) {
+  if (image.width != camera.width_px || image.height != camera.height_px)
+    throw std::invalid_argument(std::string(who) + ": image is " + std::to_string(image.width) + "x" +
+                                std::to_string(image.height) + ", the camera " + std::to_string(camera.width_px) +
+                                "x" + std::to_string(camera.height_px));
+}
+
 TrackedFrame PointTracker::track(const GrayImageView& image, double t_s) {
   Impl& I = *impl_;
   const auto t0 = Clock::now();
   const double cpu0 = threadCpuMs();
-  if (image.width != I.camera.width_px || image.height != I.camera.height_px)
-    throw std::invalid_argument("PointTracker: image is " + std::to_string(image.width) + "x" +
-                                std::to_string(image.height) + ", the camera " + std::to_string(I.camera.width_px) +
-                                "x" + std::to_string(I.camera.height_px));
+  checkImageMatchesCamera("PointTracker", image, I.camera);
   const cv::Mat raw(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.data),
                     static_cast<std::size_t>(image.stride));
   cv::Mat img;

@@ -30,6 +30,9 @@ struct GrayImageView {
   const std::uint8_t* data = nullptr;
 };
 
+// Throws std::invalid_argument ("<who>: image is WxH, the camera WxH") unless the image has the camera's size.
+void checkImageMatchesCamera(const char* who, const GrayImageView& image, const PinholeCamera& camera);
+
 struct PointTrackerConfig {
   int max_points = 150;              // VINS-Mono: 150
   double min_distance_px = 30.0;     // between detected corners (VINS-Mono: 30)
