@@ -3,8 +3,9 @@
 // points come), Gaussian range noise of 2 cm, 0.2 % of returns scattered up to 1 m off the wall.
 // Figures: input points per second of voxelize + filter, and the voxel table's memory
 // (docs/BENCHMARKS.md). BM_PclStatistical: PCL's StatisticalOutlierRemoval on the same voxels,
-// for the comparison in docs/EXPORT.md.
+// for the comparison in docs/EXPORT.md. METROLOC_BENCH_PAGE_CACHE_MB sets the page cache's limit.
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 
+#include "mapping/huge_page_array.h"
 #include "mapping/outlier_filter.h"
 #include "mapping/voxel_grid.h"
 
@@ -160,4 +162,12 @@ BENCHMARK(BM_FilterOnly)->Args({10000000, 100, 2})->Args({10000000, 100, 1})->Ar
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
 BENCHMARK(BM_PclFilters)->Args({10000000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(1);
 BENCHMARK(BM_PclVoxelGrid)->Args({10000000})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(1);
-BENCHMARK_MAIN();
+// METROLOC_BENCH_PAGE_CACHE_MB: the PageCache's limit (export.page_cache_mb; default the stage's).
+int main(int argc, char** argv) {
+  if (const char* mb = std::getenv("METROLOC_BENCH_PAGE_CACHE_MB")) PageCache::setLimit(std::size_t(std::atol(mb)) << 20);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -318,6 +318,10 @@ export:
   camera_colour: true
   colour_block_px: 8
   colour_depth_tolerance_m: 0.1
+  # Memory the voxel grids and filters keep for reuse once freed, MiB (0: none): a fresh page
+  # costs the kernel's zeroing and a virtual machine's host fault, a third of the voxelization's
+  # time; the stage's peak memory can grow by up to this much (docs/EXPORT.md).
+  page_cache_mb: 1024
 
 evaluate:
   # Completeness: share of the true surface within this distance of some map point, metres.

@@ -5,7 +5,9 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
 
 namespace metroloc::mapping {
@@ -52,30 +54,70 @@ void VoxelGrid::add(const Eigen::Vector3d& p, float intensity, double t_s, float
   add(&s, 1);
 }
 
+// The points' records are made in parallel blocks (TBB) straight into the chunk; a point out of
+// the key range leaves a record of key 0 (never a voxel's), squeezed out after.
 void VoxelGrid::add(const PointSample* points, std::size_t n) {
   if (chunk_.size() == 0) chunk_ = HugePageArray<PointRecord>(chunk_points_);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint64_t key;
-    Eigen::Vector3d frac;
-    const PointSample& s = points[i];
-    if (!keyOf(s.p, inv_leaf_, key, frac)) {
-      ++out_of_range_;
-      continue;
+  struct Range {
+    std::int64_t lo[3], hi[3];
+    std::size_t refused = 0;
+    Range() { resetRange(lo, hi); }
+    void join(const Range& o) {
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], o.lo[a]), hi[a] = std::max(hi[a], o.hi[a]);
+      refused += o.refused;
     }
-    const std::int64_t f[3] = {std::int64_t(key >> (2 * kVoxelKeyBits)), std::int64_t((key >> kVoxelKeyBits) & kFieldMask),
-                               std::int64_t(key & kFieldMask)};
-    for (int a = 0; a < 3; ++a) lo_[a] = std::min(lo_[a], f[a]), hi_[a] = std::max(hi_[a], f[a]);
-    PointRecord& r = chunk_[chunk_n_++];
-    r.key = key;
-    r.ox = static_cast<float>(frac.x() * leaf_);
-    r.oy = static_cast<float>(frac.y() * leaf_);
-    r.oz = static_cast<float>(frac.z() * leaf_);
-    r.intensity = s.intensity;
-    r.chainage = s.chainage_m;
-    r.flags = std::uint8_t((s.rail ? 1u : 0u) | (s.coloured ? 2u : 0u));
-    for (int c = 0; c < 3; ++c) r.rgb[c] = s.rgb[c];
-    r.t = s.t_s;
-    ++points_;
+  };
+  while (n > 0) {
+    const std::size_t m = std::min(n, chunk_points_ - chunk_n_);
+    PointRecord* out = chunk_.data() + chunk_n_;
+    auto fill = [&](std::size_t begin, std::size_t end, Range& rg) {
+      for (std::size_t i = begin; i < end; ++i) {
+        std::uint64_t key;
+        Eigen::Vector3d frac;
+        const PointSample& s = points[i];
+        PointRecord& r = out[i];
+        if (!keyOf(s.p, inv_leaf_, key, frac)) {
+          r.key = 0;
+          ++rg.refused;
+          continue;
+        }
+        const std::int64_t f[3] = {std::int64_t(key >> (2 * kVoxelKeyBits)), std::int64_t((key >> kVoxelKeyBits) & kFieldMask),
+                                   std::int64_t(key & kFieldMask)};
+        for (int a = 0; a < 3; ++a) rg.lo[a] = std::min(rg.lo[a], f[a]), rg.hi[a] = std::max(rg.hi[a], f[a]);
+        r.key = key;
+        r.ox = static_cast<float>(frac.x() * leaf_);
+        r.oy = static_cast<float>(frac.y() * leaf_);
+        r.oz = static_cast<float>(frac.z() * leaf_);
+        r.intensity = s.intensity;
+        r.chainage = s.chainage_m;
+        r.flags = std::uint8_t((s.rail ? 1u : 0u) | (s.coloured ? 2u : 0u));
+        for (int c = 0; c < 3; ++c) r.rgb[c] = s.rgb[c];
+        r.t = s.t_s;
+      }
+    };
+    Range rg;
+    if (m < (std::size_t(1) << 15)) {
+      fill(0, m, rg);
+    } else {
+      rg = tbb::parallel_reduce(
+          tbb::blocked_range<std::size_t>(0, m, std::size_t(1) << 13), Range(),
+          [&](const tbb::blocked_range<std::size_t>& r, Range acc) {
+            fill(r.begin(), r.end(), acc);
+            return acc;
+          },
+          [](Range a, const Range& b) {
+            a.join(b);
+            return a;
+          });
+    }
+    std::size_t kept = m;
+    if (rg.refused > 0) kept = std::remove_if(out, out + m, [](const PointRecord& r) { return r.key == 0; }) - out;
+    for (int a = 0; a < 3; ++a) lo_[a] = std::min(lo_[a], rg.lo[a]), hi_[a] = std::max(hi_[a], rg.hi[a]);
+    chunk_n_ += kept;
+    points_ += kept;
+    out_of_range_ += m - kept;
+    points += m;
+    n -= m;
     if (chunk_n_ == chunk_points_) flush();
   }
 }
@@ -138,7 +180,7 @@ void VoxelGrid::flush() {
   // Equal keys summed, the full key back: part t from its first voxel boundary at or after its
   // start, written from that slot on (a part has no more voxels than points), then moved down.
   Run run;
-  run.v = HugePageArray<VoxelSum>(n);
+  run.v = takeBuffer(n);
   const std::uint64_t mz = (std::uint64_t(1) << bz) - 1, my = (std::uint64_t(1) << by) - 1;
   VoxelSum* out = run.v.data();
   std::vector<std::size_t> from(parts + 1), written(parts);
@@ -183,43 +225,128 @@ void VoxelGrid::flush() {
   compact(false);
 }
 
-VoxelGrid::Run VoxelGrid::merge(const Run& a, const Run& b) {
-  Run r;
-  r.v = HugePageArray<VoxelSum>(a.n + b.n);  // address space; only the pages written are used
-  const VoxelSum *x = a.v.data(), *xe = x + a.n, *y = b.v.data(), *ye = y + b.n;
-  VoxelSum* o = r.v.data();
-  while (x < xe && y < ye) {
-    if (x->key < y->key) {
-      *o++ = *x++;
-    } else if (y->key < x->key) {
-      *o++ = *y++;
-    } else {
-      VoxelSum s = *x++;
-      const VoxelSum& t = *y++;
-      s.sx += t.sx, s.sy += t.sy, s.sz += t.sz;
-      s.s_intensity += t.s_intensity;
-      s.s_chainage += t.s_chainage;
-      s.count += t.count;
-      s.rail += t.rail;
-      s.coloured += t.coloured, s.sr += t.sr, s.sg += t.sg, s.sb += t.sb;
-      s.t_first = std::min(s.t_first, t.t_first);
-      s.t_last = std::max(s.t_last, t.t_last);
-      *o++ = s;
-    }
-  }
-  if (x < xe) std::memcpy(o, x, (xe - x) * sizeof(VoxelSum)), o += xe - x;
-  if (y < ye) std::memcpy(o, y, (ye - y) * sizeof(VoxelSum)), o += ye - y;
-  r.n = o - r.v.data();
-  return r;
+namespace {
+
+void addSums(VoxelGrid::VoxelSum& s, const VoxelGrid::VoxelSum& t) {
+  s.sx += t.sx, s.sy += t.sy, s.sz += t.sz;
+  s.s_intensity += t.s_intensity;
+  s.s_chainage += t.s_chainage;
+  s.count += t.count;
+  s.rail += t.rail;
+  s.coloured += t.coloured, s.sr += t.sr, s.sg += t.sg, s.sb += t.sb;
+  s.t_first = std::min(s.t_first, t.t_first);
+  s.t_last = std::max(s.t_last, t.t_last);
 }
 
-// Merges the newest runs while the one before is at most twice as large (all: down to one run).
-void VoxelGrid::compact(bool all) {
-  while (runs_.size() >= 2 && (all || runs_[runs_.size() - 2].n <= 2 * runs_.back().n)) {
-    Run m = merge(runs_[runs_.size() - 2], runs_.back());
-    runs_.pop_back();
-    runs_.back() = std::move(m);
+// Merges k sorted ranges [x[r], e[r]) into o (equal keys summed in range order: oldest run
+// first, so a voxel's sums do not depend on how the key range was cut); returns the end of o.
+VoxelGrid::VoxelSum* mergeRanges(const VoxelGrid::VoxelSum** x, const VoxelGrid::VoxelSum** e, std::size_t k,
+                                 VoxelGrid::VoxelSum* o) {
+  using VoxelSum = VoxelGrid::VoxelSum;
+  if (k == 2) {  // the common case, without the scan over heads
+    const VoxelSum *a = x[0], *ae = e[0], *b = x[1], *be = e[1];
+    while (a < ae && b < be) {
+      if (a->key < b->key) {
+        *o++ = *a++;
+      } else if (b->key < a->key) {
+        *o++ = *b++;
+      } else {
+        VoxelSum s = *a++;
+        addSums(s, *b++);
+        *o++ = s;
+      }
+    }
+    if (a < ae) std::memcpy(o, a, (ae - a) * sizeof(VoxelSum)), o += ae - a;
+    if (b < be) std::memcpy(o, b, (be - b) * sizeof(VoxelSum)), o += be - b;
+    return o;
   }
+  for (;;) {
+    std::uint64_t m = ~std::uint64_t(0);
+    for (std::size_t r = 0; r < k; ++r)
+      if (x[r] < e[r]) m = std::min(m, x[r]->key);
+    if (m == ~std::uint64_t(0)) return o;
+    std::size_t r = 0;
+    while (!(x[r] < e[r] && x[r]->key == m)) ++r;
+    VoxelSum s = *x[r]++;
+    for (++r; r < k; ++r)
+      if (x[r] < e[r] && x[r]->key == m) addSums(s, *x[r]++);
+    *o++ = s;
+  }
+}
+
+}  // namespace
+
+// One pass over the runs [first, end): the key range is cut into parts at keys of the largest
+// run, one part a thread (TBB), each written from its upper-bound slot and then moved down.
+VoxelGrid::Run VoxelGrid::mergeRuns(std::size_t first) {
+  const std::size_t k = runs_.size() - first;
+  std::size_t total = 0, big = first;
+  for (std::size_t r = first; r < runs_.size(); ++r) {
+    total += runs_[r].n;
+    if (runs_[r].n > runs_[big].n) big = r;
+  }
+  Run out;
+  out.v = takeBuffer(total);
+  const std::size_t parts = total < (std::size_t(1) << 16) ? 1 : std::size_t(std::clamp(tbb::this_task_arena::max_concurrency(), 1, 8));
+  // bound[t * k + r]: run r's first voxel of part t.
+  std::vector<std::size_t> bound((parts + 1) * k), written(parts);
+  for (std::size_t r = 0; r < k; ++r) {
+    const Run& run = runs_[first + r];
+    bound[r] = 0;
+    bound[parts * k + r] = run.n;
+    for (std::size_t t = 1; t < parts; ++t) {
+      const std::uint64_t key = runs_[big].v[runs_[big].n * t / parts].key;
+      bound[t * k + r] = std::lower_bound(run.v.data(), run.v.data() + run.n, key,
+                                          [](const VoxelSum& v, std::uint64_t q) { return v.key < q; }) - run.v.data();
+    }
+  }
+  auto slot = [&](std::size_t t) {
+    std::size_t s = 0;
+    for (std::size_t r = 0; r < k; ++r) s += bound[t * k + r];
+    return s;
+  };
+  auto part = [&](std::size_t t) {
+    std::vector<const VoxelSum*> x(k), e(k);
+    for (std::size_t r = 0; r < k; ++r) {
+      x[r] = runs_[first + r].v.data() + bound[t * k + r];
+      e[r] = runs_[first + r].v.data() + bound[(t + 1) * k + r];
+    }
+    VoxelSum* o = out.v.data() + slot(t);
+    written[t] = mergeRanges(x.data(), e.data(), k, o) - o;
+  };
+  if (parts == 1) part(0);
+  else tbb::parallel_for(std::size_t(0), parts, part);
+  std::size_t m = written[0];
+  for (std::size_t t = 1; t < parts; ++t) {
+    const std::size_t from = slot(t);
+    if (m != from) std::memmove(out.v.data() + m, out.v.data() + from, written[t] * sizeof(VoxelSum));
+    m += written[t];
+  }
+  out.n = m;
+  return out;
+}
+
+// A run's buffer: the spare one when it is large enough (fresh pages cost the kernel's zeroing,
+// the largest share of the voxelization's time), else new.
+HugePageArray<VoxelGrid::VoxelSum> VoxelGrid::takeBuffer(std::size_t n) {
+  if (spare_.size() >= n) return std::move(spare_);
+  return HugePageArray<VoxelSum>(n);
+}
+
+// Merges the newest runs in one pass: as many as a merge of two at a time would, each merged
+// run while the one before it is at most twice as large (all: down to one run).
+void VoxelGrid::compact(bool all) {
+  if (runs_.size() < 2) return;
+  std::size_t first = runs_.size() - 1, acc = runs_.back().n;
+  while (first > 0 && (all || runs_[first - 1].n <= 2 * acc)) acc += runs_[--first].n;
+  if (first + 1 == runs_.size()) return;
+  Run m = mergeRuns(first);
+  // Keep one freed buffer of a chunk's size for the next chunk's run; the rest go back.
+  for (std::size_t r = first; r < runs_.size(); ++r)
+    if (runs_[r].v.size() >= chunk_points_ && runs_[r].v.size() <= 2 * chunk_points_ && spare_.size() < chunk_points_)
+      spare_ = std::move(runs_[r].v);
+  runs_.resize(first);
+  runs_.push_back(std::move(m));
 }
 
 std::size_t VoxelGrid::voxels() {
@@ -229,7 +356,7 @@ std::size_t VoxelGrid::voxels() {
 }
 
 std::size_t VoxelGrid::memoryBytes() const {
-  std::size_t b = chunk_.bytes();
+  std::size_t b = chunk_.bytes() + spare_.bytes();
   for (const Run& r : runs_) b += r.n * sizeof(VoxelSum);
   return b;
 }
@@ -242,37 +369,39 @@ MapVoxels VoxelGrid::take() {
     const Run& run = runs_.front();
     out.resize(run.n);
     const double leaf = leaf_, inv = inv_leaf_;
-    for (std::size_t i = 0; i < run.n; ++i) {
-      const VoxelSum& s = run.v[i];
-      const std::int64_t ijk[3] = {std::int64_t((s.key >> (2 * kVoxelKeyBits)) & kFieldMask) - kVoxelKeyBias,
-                                   std::int64_t((s.key >> kVoxelKeyBits) & kFieldMask) - kVoxelKeyBias,
-                                   std::int64_t(s.key & kFieldMask) - kVoxelKeyBias};
-      const double sums[3] = {s.sx, s.sy, s.sz};
-      const double n = s.count;
-      MapVoxel& v = out[i];
-      for (int a = 0; a < 3; ++a) {
-        // The mean offset, kept inside the voxel as floor(p / leaf) sees it (float sums may round
-        // up to the leaf itself, and ijk * leaf / leaf may round below ijk).
-        double p = double(ijk[a]) * leaf + std::clamp(sums[a] / n, 0.0, leaf * (1.0 - 1e-9));
-        while (std::floor(p * inv) < double(ijk[a])) p = std::nextafter(p, INFINITY);
-        while (std::floor(p * inv) > double(ijk[a])) p = std::nextafter(p, -INFINITY);
-        v.p[a] = p;
-        v.ijk[a] = int(ijk[a]);
+    // In parallel blocks: the voxels' pages are first touched here, by both threads.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, run.n, 1 << 16), [&](const tbb::blocked_range<std::size_t>& range) {
+      for (std::size_t i = range.begin(); i < range.end(); ++i) {
+        const VoxelSum& s = run.v[i];
+        const std::int64_t ijk[3] = {std::int64_t((s.key >> (2 * kVoxelKeyBits)) & kFieldMask) - kVoxelKeyBias,
+                                     std::int64_t((s.key >> kVoxelKeyBits) & kFieldMask) - kVoxelKeyBias,
+                                     std::int64_t(s.key & kFieldMask) - kVoxelKeyBias};
+        const double sums[3] = {s.sx, s.sy, s.sz};
+        const double n = s.count;
+        MapVoxel& v = out[i];
+        for (int a = 0; a < 3; ++a) {
+          // The mean offset, kept inside the voxel as floor(p / leaf) sees it (float sums may round
+          // up to the leaf itself, and ijk * leaf / leaf may round below ijk).
+          double p = double(ijk[a]) * leaf + std::clamp(sums[a] / n, 0.0, leaf * (1.0 - 1e-9));
+          while (std::floor(p * inv) < double(ijk[a])) p = std::nextafter(p, INFINITY);
+          while (std::floor(p * inv) > double(ijk[a])) p = std::nextafter(p, -INFINITY);
+          v.p[a] = p;
+          v.ijk[a] = int(ijk[a]);
+        }
+        v.intensity = static_cast<float>(s.s_intensity / n);
+        v.chainage_m = static_cast<float>(s.s_chainage / n);
+        v.count = s.count;
+        v.rail = s.rail;
+        v.t_first_s = s.t_first;
+        v.t_last_s = s.t_last;
+        v.coloured = s.coloured > 0;
+        const std::uint32_t colour_sums[3] = {s.sr, s.sg, s.sb};
+        for (int c = 0; c < 3; ++c) v.rgb[c] = v.coloured ? std::uint8_t((colour_sums[c] + s.coloured / 2) / s.coloured) : 0;
       }
-      v.intensity = static_cast<float>(s.s_intensity / n);
-      v.chainage_m = static_cast<float>(s.s_chainage / n);
-      v.count = s.count;
-      v.rail = s.rail;
-      v.t_first_s = s.t_first;
-      v.t_last_s = s.t_last;
-      v.coloured = s.coloured > 0;
-      if (v.coloured) {
-        const std::uint32_t sums[3] = {s.sr, s.sg, s.sb};
-        for (int c = 0; c < 3; ++c) v.rgb[c] = std::uint8_t((sums[c] + s.coloured / 2) / s.coloured);
-      }
-    }
+    });
   }
   runs_.clear();
+  spare_ = HugePageArray<VoxelSum>();
   chunk_ = HugePageArray<PointRecord>();
   chunk_n_ = 0;
   resetRange(lo_, hi_);

@@ -11,9 +11,11 @@
 // pass), its equal keys are summed into a run of voxels sorted by key, and runs of similar size
 // are merged (equal keys summed again), as in a log-structured merge: every access is sequential,
 // where a hash table reads memory at random (on this machine a random access into hundreds of MB
-// costs about 0.5 us). A chunk's sort and sums run in parts, one a thread (TBB; the voxels are
-// the same to the bit whatever the number of threads). take() merges what is left and gives the
-// voxels sorted by key, that is by (i, j, k).
+// costs about 0.5 us). The runs a cascade of pairwise merges would join are merged in one k-way
+// pass. The points' records, a chunk's sort and sums, the merges (cut into key ranges) and take()
+// run in parts, one a thread (TBB; the voxels are the same to the bit whatever the number of
+// threads). Buffers come from the PageCache (huge_page_array.h). take() gives the voxels sorted
+// by key, that is by (i, j, k).
 //
 // Why not pcl::VoxelGrid: it needs the whole cloud in memory first, and refuses (integer index
 // overflow) a 2 cm leaf over more than 2^31 voxels of bounding box (a 100 m x 25 m x 15 m tile is
@@ -28,17 +30,19 @@
 
 namespace metroloc::mapping {
 
-// One voxel of the finished map.
+// One voxel of the finished map. No default member values, so that a tile's MapVoxels can be
+// sized without a serial pass over hundreds of MB (HugePageAllocator::construct): `MapVoxel v;`
+// is uninitialized, `MapVoxel v{};` is all zeros.
 struct MapVoxel {
   Eigen::Vector3d p;          // mean position of its points (the grid's world frame): floor(p / leaf) == ijk
   Eigen::Vector3i ijk;        // the voxel: [ijk, ijk + 1) * leaf
-  float intensity = 0.0f;     // mean intensity
-  float chainage_m = 0.0f;    // mean chainage of its points, relative to the grid's chainage reference
-  std::uint32_t count = 0;    // points
-  std::uint32_t rail = 0;     // of which rail points
-  double t_first_s = 0.0, t_last_s = 0.0;
-  std::uint8_t rgb[3] = {0, 0, 0};  // mean camera colour of its coloured points
-  bool coloured = false;            // some point of it had a camera colour
+  float intensity;            // mean intensity
+  float chainage_m;           // mean chainage of its points, relative to the grid's chainage reference
+  std::uint32_t count;        // points
+  std::uint32_t rail;         // of which rail points
+  double t_first_s, t_last_s;
+  std::uint8_t rgb[3];        // mean camera colour of its coloured points (0 when not coloured)
+  bool coloured;              // some point of it had a camera colour
 };
 
 // The voxels of a tile: hundreds of MB, in huge pages.
@@ -110,13 +114,15 @@ class VoxelGrid {
   static bool keyOf(const Eigen::Vector3d& p, double inv_leaf, std::uint64_t& key, Eigen::Vector3d& frac);
   void flush();
   void compact(bool all);
-  static Run merge(const Run& a, const Run& b);
+  Run mergeRuns(std::size_t first);
+  HugePageArray<VoxelSum> takeBuffer(std::size_t n);
   double leaf_, inv_leaf_;
   std::size_t chunk_points_;
   HugePageArray<PointRecord> chunk_;
   std::size_t chunk_n_ = 0;
   std::int64_t lo_[3], hi_[3];  // the chunk's key fields' range
   std::vector<Run> runs_;  // oldest (largest) first
+  HugePageArray<VoxelSum> spare_;  // a freed run buffer of a chunk's size, for the next chunk
   std::uint64_t points_ = 0, out_of_range_ = 0;
 };
 

@@ -17,6 +17,7 @@
 #include "formats/rig.h"
 #include "formats/rig_pose.h"
 #include "formats/trajectory/tum.h"
+#include "mapping/huge_page_array.h"
 #include "mapping/tiled_accumulator.h"
 #include "mapping/trajectory_sampler.h"
 #include "stagekit/json_io.h"
@@ -41,6 +42,7 @@ struct ExportConfig {
   double vdb_point_voxel_m;
   bool camera_colour;
   mapping::ColourOptions colour;
+  double page_cache_mb;
 };
 
 ExportConfig exportConfig(const Config& c) {
@@ -70,6 +72,8 @@ ExportConfig exportConfig(const Config& c) {
   k.camera_colour = c.getBool("camera_colour");
   k.colour.block_px = c.getInt("colour_block_px");
   k.colour.depth_tolerance_m = c.getDouble("colour_depth_tolerance_m");
+  k.page_cache_mb = c.getDouble("page_cache_mb");
+  if (!(k.page_cache_mb >= 0)) throw ConfigError("export.page_cache_mb: must be >= 0");
   if (k.colour.block_px < 1) throw ConfigError("export.colour_block_px: must be >= 1");
   if (!(k.colour.depth_tolerance_m >= 0)) throw ConfigError("export.colour_depth_tolerance_m: must be >= 0");
   auto positive = [](double v, const char* key) {
@@ -145,6 +149,7 @@ class FramePoses {
 
 void runExport(StageContext& ctx) {
   const ExportConfig cfg = exportConfig(ctx.stageConfig());
+  mapping::PageCache::setLimit(static_cast<std::size_t>(cfg.page_cache_mb * 1024 * 1024));
   const fs::path ingestDir = ctx.requireStage("ingest");
   const fs::path refineDir = ctx.requireStage("refine");
   const fs::path trajFile = refineDir / "trajectory.tum", georefFile = refineDir / "georef.json";
@@ -231,7 +236,13 @@ void runExport(StageContext& ctx) {
   };
 
   std::uint64_t read = 0, beyond_range = 0, no_pose = 0, added = 0, rail_points = 0;
-  double accumulate_s = 0, colour_s = 0;
+  double accumulate_s = 0, colour_s = 0, voxelize_s = 0;  // voxelize: the grids' add and take
+  auto timed = [&voxelize_s](auto&& f) {
+    const auto t = Clock::now();
+    auto r = f();
+    voxelize_s += std::chrono::duration<double>(Clock::now() - t).count();
+    return r;
+  };
   const double min_r2 = cfg.min_range_m * cfg.min_range_m, max_r2 = cfg.max_range_m * cfg.max_range_m;
   FramePoses poses;
   std::vector<mapping::PointSample> batch;
@@ -283,21 +294,21 @@ void runExport(StageContext& ctx) {
       colour->colourSweep(t0, t1, *sampler, cfg.max_pose_gap_s, batch);
       colour_s += std::chrono::duration<double>(Clock::now() - t_colour).count();
     }
-    acc.add(batch);
+    timed([&] { acc.add(batch); return 0; });
     added += batch.size();
     accumulate_s += std::chrono::duration<double>(Clock::now() - t_start).count();
     peak_open_bytes = std::max(peak_open_bytes, acc.openMemoryBytes());
     peak_open_tiles = std::max(peak_open_tiles, acc.openTiles());
     // Tiles the vehicle has left for good: no later point can come back beyond the range.
     const double s_vehicle = sampler->chainageAt(f.t_start_s);
-    write(acc.finishBelow(s_vehicle - cfg.max_range_m - 1.0));
+    write(timed([&] { return acc.finishBelow(s_vehicle - cfg.max_range_m - 1.0); }));
     if (i % 50 == 49) {
       in.releaseLidarPoints(released, i);
       released = i;
     }
     progress.update(i + 1);
   }
-  write(acc.finishAll());
+  write(timed([&] { return acc.finishAll(); }));
   progress.finish();
 
   if (acc.latePoints() > 0)
@@ -359,6 +370,7 @@ void runExport(StageContext& ctx) {
   ctx.count("peak_open_voxel_bytes", double(peak_open_bytes));
   ctx.count("time_accumulate_s", accumulate_s);
   ctx.count("time_colour_s", colour_s);
+  ctx.count("time_voxelize_s", voxelize_s);
   ctx.count("time_filter_s", totals.filter_s);
   ctx.count("time_georef_s", totals.georef_s);
   ctx.count("time_write_s", totals.write_s);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
+#include "mapping/huge_page_array.h"
 #include "mapping/outlier_filter.h"
 #include "mapping/tiled_accumulator.h"
 #include "mapping/trajectory_sampler.h"
@@ -24,6 +25,52 @@ Eigen::Isometry3d pose(double x, double y, double yaw) {
 }
 
 }  // namespace
+
+// Freed large arrays are reused (the smallest cached mapping that fits, at most twice the request), the cache stays within
+// its limit, and an allocator-sized vector gives its true mapping back.
+TEST(PageCache, ReusesFreedMappingsWithinItsLimit) {
+  const std::size_t saved = PageCache::limit();
+  PageCache::setLimit(0);
+  EXPECT_EQ(PageCache::cachedBytes(), 0u);
+  PageCache::setLimit(std::size_t(64) << 20);
+  const std::size_t mb = std::size_t(1) << 20;
+  const void* big_address;
+  {
+    HugePageArray<std::uint64_t> big(8 * mb / 8), small(3 * mb / 8);
+    big_address = big.data();
+    big[0] = 7, small[0] = 9;
+  }
+  EXPECT_EQ(PageCache::cachedBytes(), 11 * mb);
+  {
+    HugePageArray<std::uint64_t> a(5 * mb / 8);  // the 8 MiB mapping: the smallest that fits
+    EXPECT_EQ(static_cast<const void*>(a.data()), big_address);
+    EXPECT_EQ(a.bytes(), 8 * mb);
+    EXPECT_EQ(a.size(), 5 * mb / 8);
+    EXPECT_EQ(PageCache::cachedBytes(), 3 * mb);
+    a[a.size() - 1] = 1;
+  }
+  {
+    std::vector<float, HugePageAllocator<float>> v(3 * mb / 4);  // 3 MiB: the 3 MiB mapping
+    v.back() = 1.0f;
+    EXPECT_EQ(PageCache::cachedBytes(), 8 * mb);
+  }
+  EXPECT_EQ(PageCache::cachedBytes(), 11 * mb);
+  {
+    HugePageArray<std::uint8_t> a(3 * mb + 1);  // the 8 MiB one is more than twice too large: a new one
+    EXPECT_NE(static_cast<const void*>(a.data()), big_address);
+    EXPECT_EQ(a.bytes(), 3 * mb + 1);
+    EXPECT_EQ(PageCache::cachedBytes(), 11 * mb);
+  }
+  EXPECT_EQ(PageCache::cachedBytes(), 14 * mb + 1);  // and kept in turn (the limit is 64 MiB)
+  // Over the limit: the oldest evicted; larger than the limit: not cached at all.
+  PageCache::setLimit(9 * mb);
+  EXPECT_LE(PageCache::cachedBytes(), 9 * mb);
+  { HugePageArray<std::uint8_t> huge(10 * mb); huge[0] = 1; }
+  EXPECT_LE(PageCache::cachedBytes(), 9 * mb);
+  PageCache::setLimit(0);
+  EXPECT_EQ(PageCache::cachedBytes(), 0u);
+  PageCache::setLimit(saved);
+}
 
 TEST(TrajectorySampler, InterpolatesPoseAndChainage) {
   // 10 m east in 1 s, then 10 m north in 1 s, turning by 90 degrees.
@@ -193,7 +240,7 @@ TEST(OutlierFilter, EqualsBruteForce) {
   std::uniform_real_distribution<double> u(0.0, 1.5);
   MapVoxels v;
   auto add = [&](const Eigen::Vector3d& p) {
-    MapVoxel m;
+    MapVoxel m{};
     m.p = p;
     m.count = std::uint32_t(v.size());  // the voxel's identity
     v.push_back(m);
@@ -350,7 +397,7 @@ TEST(OutlierFilter, RemovesLoneVoxelsKeepsTheSurface) {
   std::normal_distribution<double> n(0.0, 0.003);
   for (int i = 0; i < 200; ++i)
     for (int j = 0; j < 200; ++j) {
-      MapVoxel m;
+      MapVoxel m{};
       m.p = Eigen::Vector3d(0.02 * i, 0.02 * j, n(rng));
       m.count = 1;
       v.push_back(m);
@@ -358,7 +405,7 @@ TEST(OutlierFilter, RemovesLoneVoxelsKeepsTheSurface) {
   const std::size_t surface = v.size();
   std::uniform_real_distribution<double> u(0.2, 3.8);
   for (int k = 0; k < 100; ++k) {
-    MapVoxel m;
+    MapVoxel m{};
     m.p = Eigen::Vector3d(u(rng), u(rng), 0.3 + 0.5 * k / 100.0);  // far above the plane, > 5 cm apart
     m.count = 9;
     v.push_back(m);
@@ -406,7 +453,7 @@ TEST(OutlierFilter, RadiusCountIsExactAcrossCells) {
   // Points on a line 1 cm apart: each has exactly 2 * 4 = 8 neighbours within 4.5 cm (the ends fewer).
   MapVoxels v;
   for (int i = 0; i < 1000; ++i) {
-    MapVoxel m;
+    MapVoxel m{};
     m.p = Eigen::Vector3d(-5.0 + 0.01 * i, 0.013, -0.007);
     v.push_back(m);
   }
