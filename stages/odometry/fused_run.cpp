@@ -163,7 +163,6 @@ void runFusedOdometry(StageContext& ctx) {
   const std::optional<vision::LineTrackerConfig> lineCfg = lineTrackerConfigOf(cfg);
   std::unique_ptr<vision::LineTracker> lineTracker;
   if (lineCfg) lineTracker = std::make_unique<vision::LineTracker>(*lineCfg, camera);
-  vision::TrackedLineFrame lines;
   cv::setNumThreads(ctx.threads());
   // The VIO starts at the first image after the start (the vehicle is at rest there).
   std::size_t nextImage = 0;
@@ -272,6 +271,9 @@ void runFusedOdometry(StageContext& ctx) {
     return nextImu > 0 && imuAll[nextImu - 1].t_s >= t;
   };
 
+  // Decoding and tracking run ahead on their own thread (tracked_image_stream.h), beside the LIO,
+  // the VIO window and the fuser here.
+  const auto stream = std::make_unique<TrackedImageStream>(in, camera, tracker, lineTracker.get(), nextImage);
   Progress progress = ctx.progress("frames", frames.size() - first);
   std::vector<Eigen::Vector3f> xyz;
   std::vector<float> trel;
@@ -290,10 +292,13 @@ void runFusedOdometry(StageContext& ctx) {
         const auto anchor = vioPoseAt(vioPoses, fuser.newest().t_s);
         if (anchor) vio.setPosePrior(priorFrom(timedPrediction(t), fuser.newest().T_world_imu, *anchor));
       }
-      const auto tf = trackIngestImage(ctx, in, nextImage, camera, tracker, undecodable, lineTracker.get(), &lines);
+      TrackedImage image = stream->take(nextImage);
       ++nextImage;
-      if (!tf) continue;
-      for (auto& v : vio.addImage(nextImage - 1, *tf, lineTracker ? &lines : nullptr)) {
+      if (!image.frame) {
+        warnUntrackedImage(ctx, image, undecodable);
+        continue;
+      }
+      for (auto& v : vio.addImage(nextImage - 1, *image.frame, lineTracker ? &image.lines : nullptr)) {
         vioPoses.push_back({v.state.t_s, v.state.T_world_imu, v.diagnostics.visually_constrained});
         vioDiag.push_back(v.diagnostics);
         vioBiases.push_back({v.state.accel_bias, v.state.gyro_bias});

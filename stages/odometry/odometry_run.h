@@ -16,6 +16,7 @@
 #include "odometry/vio_estimator.h"
 #include "odometry/start_alignment.h"
 #include "stagekit/stage.h"
+#include "tracked_image_stream.h"
 #include "vision/line_tracker.h"
 #include "vision/pinhole_camera.h"
 #include "vision/point_tracker.h"
@@ -41,12 +42,8 @@ vision::PointTrackerConfig trackerConfigOf(const Config& c);
 // The line tracker's keys (odometry.vio.lines); nullopt when lines are off.
 std::optional<vision::LineTrackerConfig> lineTrackerConfigOf(const Config& c);
 vision::PinholeCamera pinholeOf(const CameraRig& cam);
-// Image i of the ingest decoded and tracked; nullopt (a warning the first time) when it cannot be
-// decoded or does not match the rig's camera size. With a line tracker, its segments in `lines`.
-std::optional<vision::TrackedFrame> trackIngestImage(StageContext& ctx, const IngestReader& in, std::size_t i,
-                                                     const vision::PinholeCamera& camera, vision::PointTracker& tracker,
-                                                     std::size_t& undecodable, vision::LineTracker* lineTracker = nullptr,
-                                                     vision::TrackedLineFrame* lines = nullptr);
+// The first time an image could not be decoded or tracked, a warning (image.problem); counts them.
+void warnUntrackedImage(StageContext& ctx, const TrackedImage& image, std::size_t& untracked);
 // glibc keeps image-sized buffers on the heap (OpenCV's temporaries; docs/BENCHMARKS.md).
 void keepImageBuffersOnHeap();
 // vio_diagnostics.json: a column per VioDiagnostics field, the biases of each state.

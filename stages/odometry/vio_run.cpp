@@ -103,30 +103,8 @@ vision::PinholeCamera pinholeOf(const CameraRig& cam) {
   return camera;
 }
 
-std::optional<vision::TrackedFrame> trackIngestImage(StageContext& ctx, const IngestReader& in, std::size_t i,
-                                                     const vision::PinholeCamera& camera, vision::PointTracker& tracker,
-                                                     std::size_t& undecodable, vision::LineTracker* lineTracker,
-                                                     vision::TrackedLineFrame* lines) {
-  const auto bytes = in.cameraImageBytes(i);
-  cv::Mat img;
-  const auto& e = in.cameraImages()[i];
-  if (e.encoding == ImageEncoding::kMono8) {
-    img = cv::Mat(static_cast<int>(e.height), static_cast<int>(e.width), CV_8UC1,
-                  const_cast<std::uint8_t*>(bytes.data()), e.step);
-  } else {
-    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<std::uint8_t*>(bytes.data()));
-    img = cv::imdecode(raw, cv::IMREAD_GRAYSCALE);
-  }
-  if (img.empty() || img.cols != camera.width_px || img.rows != camera.height_px) {
-    if (undecodable++ == 0)
-      ctx.warn((in.dir() / "camera.bin").string() + ": image " + std::to_string(i) + " " +
-               (img.empty() ? "could not be decoded" : "does not match rig.yaml camera.width/height") +
-               ", skipped (and any others like it)");
-    return std::nullopt;
-  }
-  vision::TrackedFrame tf = tracker.track({img.cols, img.rows, static_cast<int>(img.step), img.data}, e.t_s);
-  if (lineTracker && lines) *lines = lineTracker->track(tracker.lastImage(), e.t_s);
-  return tf;
+void warnUntrackedImage(StageContext& ctx, const TrackedImage& image, std::size_t& untracked) {
+  if (untracked++ == 0) ctx.warn(image.problem + ", skipped (and any others like it)");
 }
 
 void keepImageBuffersOnHeap() {
@@ -213,7 +191,6 @@ void runVisualInertialOdometry(StageContext& ctx) {
   const std::optional<vision::LineTrackerConfig> lineCfg = lineTrackerConfigOf(cfg);
   std::unique_ptr<vision::LineTracker> lineTracker;
   if (lineCfg) lineTracker = std::make_unique<vision::LineTracker>(*lineCfg, camera);
-  vision::TrackedLineFrame lines;
   cv::setNumThreads(ctx.threads());  // OpenCV's own parallel loops keep to the stage's --threads
 
   const auto frames = in.lidarFrames();
@@ -248,6 +225,8 @@ void runVisualInertialOdometry(StageContext& ctx) {
     }
   };
 
+  // Decoding and tracking run ahead on their own thread (tracked_image_stream.h).
+  TrackedImageStream stream(in, camera, tracker, lineTracker.get(), first);
   Progress progress = ctx.progress("images", images.size() - first);
   std::vector<Eigen::Vector3f> xyz;
   std::vector<float> trel;
@@ -272,9 +251,12 @@ void runVisualInertialOdometry(StageContext& ctx) {
       ++nextFrame;
     }
     if (!feedImu(t)) break;  // the IMU ends before this image
-    const auto tf = trackIngestImage(ctx, in, i, camera, tracker, undecodable, lineTracker.get(), &lines);
-    if (!tf) continue;
-    emit(vio.addImage(i, *tf, lineTracker ? &lines : nullptr));
+    TrackedImage image = stream.take(i);
+    if (!image.frame) {
+      warnUntrackedImage(ctx, image, undecodable);
+      continue;
+    }
+    emit(vio.addImage(i, *image.frame, lineTracker ? &image.lines : nullptr));
     progress.update(i - first + 1);
   }
   emit(vio.flush());
