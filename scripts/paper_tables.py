@@ -87,10 +87,12 @@ def main():
     ap.add_argument("--commands", required=True, help="the log of the commands that made the runs")
     ap.add_argument("--invocation", default="scripts/paper-tables.sh")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--notes", default=str(Path(__file__).resolve().parent.parent / "docs" / "RESULTS-notes.md"),
+                    help="markdown put after the comparison with the paper: why the shortfalls (default docs/RESULTS-notes.md)")
     a = ap.parse_args()
     runs, seeds, presets, modes = Path(a.runs), a.seeds.split(), a.presets.split(), a.modes.split()
 
-    notes, t2, t3 = [], [], []
+    notes, t2, t3, against = [], [], [], []
     for preset in presets:
         for mode in modes:
             ate, rot, ref, lio, vio, refine_s = [], [], [], {k: [] for k in LIO_STEPS}, {k: [] for k in VIO_STEPS}, []
@@ -128,6 +130,8 @@ def main():
                 t = dig(d, "columns", "t_s") or dig(v, "columns", "t_s")
                 frames = len(dig(d, "columns", "t_s") or []) or dig(om, "counts", "frames")
                 cpu = dig(om, "cpu_s")
+                if mode == "vio":  # VIO alone has no LiDAR frames: per image
+                    frames = len(dig(v, "columns", "t_s") or [])
                 if isinstance(cpu, (int, float)) and frames:
                     cpu_frame.append(1000.0 * cpu / frames)
                 if isinstance(cpu, (int, float)) and t and len(t) > 1 and cpu > 0:
@@ -135,6 +139,22 @@ def main():
             if missing:
                 notes.append(f"{preset}, {mode}: " + "; ".join(missing))
             paper = PAPER_ATE_M.get((preset, mode))
+            name = f"{preset}, {METHODS.get(mode, mode)}"
+            if paper and ate:
+                m = statistics.mean(ate)
+                worst = max(ate)
+                verdict = "better than the paper" if worst < paper else ("short of the paper on its worst seed" if m < paper else "**short of the paper**")
+                against.append(f"{name}: ATE {m:.3f} m (worst seed {worst:.3f} m) against the paper's {paper:.2f} m: {verdict}.")
+            if mode in PAPER_TIME and cpu_frame:
+                lo, hi = (float(x) for x in PAPER_TIME[mode].split("-"))
+                c = statistics.mean(cpu_frame)
+                unit = "image" if mode == "vio" else "LiDAR frame"
+                verdict = "within or below the paper's range" if c <= hi else "**slower than the paper**"
+                against.append(f"{name}: {c:.1f} ms of CPU {'an' if unit == 'image' else 'a'} {unit} against the paper's {PAPER_TIME[mode]} ms: {verdict}.")
+            if mode == "fused" and realtime:
+                r = statistics.mean(realtime)
+                against.append(f"{name}: {r:.2f}x real time in CPU: " +
+                               ("faster than real time on one core." if r > 1 else "**slower than real time on one core**."))
             t2.append([preset, METHODS.get(mode, mode), stat(ate), stat(rot), f"{paper:.2f}" if paper else "–", stat(ref)])
             # The total per frame: the LiDAR frame's in lio, the image's in vio (the fused mode: its LIO frame's).
             total = (vio if mode == "vio" else lio)["time_total_ms"]
@@ -172,12 +192,17 @@ def main():
         "marginalisation), ms, the mean over the frames of a run, then over the seeds; refine: the stage's wall time (s). "
         "The paper's per-frame totals on an i9-10980HK as quoted in issues 5 and 8. The step columns are wall "
         "times, which a loaded machine inflates; `CPU per frame` (the odometry stage's CPU time over its LiDAR "
-        "frames, ms) and `x real time` (the recording's length over that CPU time) are not inflated by the load.",
+        "frames, ms; per image in `vio` mode) and `x real time` (the recording's length over that CPU time) are not "
+        "inflated by the load.",
         "",
         table(["sequence", "method", "deskew", "features", "match", "LIO solve", "track", "depth", "VIO solve", "marginalize",
                "total per frame", "paper total", "CPU per frame", "x real time", "refine (s)"], t3),
         "",
     ]
+    md += ["## Against the paper", "", "Computed from the tables above (means over the seeds); the paper's machine is an "
+           "18-core i9-10980HK, this one 2 virtual cores.", "", *(f"- {x}" for x in against), ""]
+    if a.notes and Path(a.notes).is_file():
+        md += [Path(a.notes).read_text().strip(), ""]
     if notes:
         md += ["## Missing or failed runs", "", *(f"- {n}" for n in notes), ""]
     md += ["## Commands", "", "```", commands or "(none logged: every stage was already done)", "```", ""]
