@@ -40,7 +40,7 @@ gtest_discover_tests(toolchain_test DISCOVERY_TIMEOUT 30)
 # with Debian's python3 and python3-jsonschema.
 set(METROLOC_PY /usr/bin/python3)
 foreach(t test_stage_cli test_run_folder test_makefile test_schemas test_simulate test_evaluate_run test_refine test_nightly
-    test_segments)
+    test_segments test_paper_tables)
   add_test(NAME py.${t}
     COMMAND ${METROLOC_PY} -m unittest -v ${t}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)

@@ -1,0 +1,81 @@
+"""scripts/paper_tables.py on made-up run folders: the means and spreads over the seeds, a missing
+seed counted as missing (never filled in), the comparison with the paper (better, short) and the
+notes file put in."""
+import json
+import subprocess
+import unittest
+from pathlib import Path
+
+from common import SOURCE, TmpCase
+
+SCRIPT = SOURCE / "scripts" / "paper_tables.py"
+
+
+def write(path: Path, doc):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(doc))
+
+
+def make_mode(run: Path, ate_m, refined_m, cpu_s, frames=10, lio_ms=30.0, vio=False):
+    """One mode's run folder as paper-tables.sh leaves it: evaluate, odometry and refine outputs."""
+    ape = lambda rmse: {"ape": {"rmse": rmse, "rotation_deg": {"rmse": 0.1}}}
+    write(run / "evaluate" / "report.json", {"trajectories": {
+        "odometry_frames": {"against_truth": {"se3_aligned": ape(ate_m)}},
+        "refine": {"against_truth": {"georeferenced": ape(refined_m)}} if refined_m is not None else {}}})
+    t = [float(i) * 0.1 for i in range(frames)]
+    cols = {"t_s": [] if vio else t}
+    if not vio:
+        cols.update({k: [lio_ms / 5] * frames for k in ("time_deskew_ms", "time_features_ms", "time_match_ms", "time_solve_ms")})
+        cols["time_total_ms"] = [lio_ms] * frames
+    write(run / "odometry" / "diagnostics.json", {"columns": cols})
+    if vio:
+        write(run / "odometry" / "vio_diagnostics.json", {"columns": {"t_s": t, "time_total_ms": [25.0] * frames}})
+    write(run / "odometry" / "manifest.json", {"cpu_s": cpu_s, "tool": {"git_revision": "abc123"}})
+    if refined_m is not None:
+        write(run / "refine" / "manifest.json", {"wall_s": 60.0})
+    else:
+        (run / "refine.stderr").write_text("metroloc-refine: error: no LiDAR features\n")
+
+
+class PaperTables(TmpCase):
+    def tables(self, runs: Path, notes: Path):
+        out = self.tmp / "RESULTS.md"
+        r = subprocess.run(["/usr/bin/python3", SCRIPT, "--runs", runs, "--seeds", "1 2 3", "--presets", "exp1-crossover-station",
+                            "--modes", "lio vio", "--commands", self.tmp / "none.log", "--out", out, "--notes", notes],
+                           capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return out.read_text()
+
+    def test_means_missing_seeds_and_the_comparison(self):
+        runs = self.tmp / "runs"
+        # LIO on three seeds; VIO on two (seed 3 failed), no refinement after VIO.
+        for seed, ate in ((1, 0.1), (2, 0.2), (3, 0.3)):
+            make_mode(runs / f"exp1-crossover-station-{seed}" / "lio", ate, ate / 2, cpu_s=0.3)
+        for seed, ate in ((1, 2.0), (2, 1.0)):
+            make_mode(runs / f"exp1-crossover-station-{seed}" / "vio", ate, None, cpu_s=0.4, vio=True)
+        (runs / "exp1-crossover-station-3" / "vio").mkdir(parents=True)
+        (runs / "exp1-crossover-station-3" / "vio" / "odometry.stderr").write_text("metroloc-odometry: error: boom\n")
+        notes = self.tmp / "notes.md"
+        notes.write_text("## Why the shortfalls\n\nA note.\n")
+        md = self.tables(runs, notes)
+        # Mean ± sample standard deviation over the seeds that completed.
+        self.assertIn("| exp1-crossover-station | MetroLIO | 0.200 ± 0.100 (n=3) |", md)
+        self.assertIn("| exp1-crossover-station | MetroVIO | 1.500 ± 0.707 (n=2) |", md)
+        self.assertIn("0.100 ± 0.050 (n=3)", md)  # refined, after LIO
+        # CPU per LiDAR frame (0.3 s over 10 frames) and per image in vio mode (0.4 s over 10).
+        self.assertIn("30.0 ± 0.0 (n=3)", md)
+        self.assertIn("40.0 ± 0.0 (n=2)", md)
+        # Against the paper (MetroLIO 0.58 m, MetroVIO 1.74 m on exp1): better; short on the worst seed.
+        self.assertIn("MetroLIO: ATE 0.200 m (worst seed 0.300 m) against the paper's 0.58 m: better than the paper.", md)
+        self.assertIn("MetroVIO: ATE 1.500 m (worst seed 2.000 m) against the paper's 1.74 m: short of the paper on its worst seed.", md)
+        self.assertIn("MetroVIO: 40.0 ms of CPU an image against the paper's 19-21 ms: **slower than the paper**.", md)
+        self.assertIn("MetroLIO: 30.0 ms of CPU a LiDAR frame against the paper's 32-37 ms: within or below the paper's range.", md)
+        # The failed seed is named with its error, the refinement after VIO explained.
+        self.assertIn("seed 3: metroloc-odometry: error: boom", md)
+        self.assertIn("the refinement needs the LiDAR features, which VIO alone does not make", md)
+        self.assertIn("A note.", md)
+        self.assertIn("abc123", md)
+
+
+if __name__ == "__main__":
+    unittest.main()
