@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <set>
+#include <type_traits>
 #include <unordered_map>
 
 #include <Eigen/Geometry>
@@ -239,9 +240,15 @@ void runExport(StageContext& ctx) {
   double accumulate_s = 0, colour_s = 0, voxelize_s = 0;  // voxelize: the grids' add and take
   auto timed = [&voxelize_s](auto&& f) {
     const auto t = Clock::now();
-    auto r = f();
-    voxelize_s += std::chrono::duration<double>(Clock::now() - t).count();
-    return r;
+    auto done = [&] { voxelize_s += std::chrono::duration<double>(Clock::now() - t).count(); };
+    if constexpr (std::is_void_v<decltype(f())>) {
+      f();
+      done();
+    } else {
+      auto r = f();
+      done();
+      return r;
+    }
   };
   const double min_r2 = cfg.min_range_m * cfg.min_range_m, max_r2 = cfg.max_range_m * cfg.max_range_m;
   FramePoses poses;
@@ -294,7 +301,7 @@ void runExport(StageContext& ctx) {
       colour->colourSweep(t0, t1, *sampler, cfg.max_pose_gap_s, batch);
       colour_s += std::chrono::duration<double>(Clock::now() - t_colour).count();
     }
-    timed([&] { acc.add(batch); return 0; });
+    timed([&] { acc.add(batch); });
     added += batch.size();
     accumulate_s += std::chrono::duration<double>(Clock::now() - t_start).count();
     peak_open_bytes = std::max(peak_open_bytes, acc.openMemoryBytes());

@@ -273,7 +273,7 @@ void runFusedOdometry(StageContext& ctx) {
 
   // Decoding and tracking run ahead on their own thread (tracked_image_stream.h), beside the LIO,
   // the VIO window and the fuser here.
-  const auto stream = std::make_unique<TrackedImageStream>(in, camera, tracker, lineTracker.get(), nextImage);
+  TrackedImageStream stream(in, camera, tracker, lineTracker.get(), nextImage);
   Progress progress = ctx.progress("frames", frames.size() - first);
   std::vector<Eigen::Vector3f> xyz;
   std::vector<float> trel;
@@ -292,7 +292,7 @@ void runFusedOdometry(StageContext& ctx) {
         const auto anchor = vioPoseAt(vioPoses, fuser.newest().t_s);
         if (anchor) vio.setPosePrior(priorFrom(timedPrediction(t), fuser.newest().T_world_imu, *anchor));
       }
-      TrackedImage image = stream->take(nextImage);
+      TrackedImage image = stream.take(nextImage);
       ++nextImage;
       if (!image.frame) {
         warnUntrackedImage(ctx, image, undecodable);

@@ -9,7 +9,6 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "common/rig_imu_noise.h"
 #include "formats/odometry/feature_records.h"
