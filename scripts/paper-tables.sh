@@ -81,8 +81,13 @@ for preset in $PRESETS; do
         echo "paper-tables: $preset seed $seed mode $mode: odometry failed: $(tail -1 "$run/odometry.stderr"); skipped"
         continue
       fi
-      # A failed refinement is noted; the odometry is still evaluated.
-      stage "$run" refine || echo "paper-tables: $run: refine failed: $(tail -1 "$run/refine.stderr")"
+      # A failed refinement is noted; the odometry is still evaluated. VIO alone makes no LiDAR
+      # features, which the refinement needs: not refined.
+      if [ "$mode" = vio ]; then
+        echo "paper-tables: $run: not refined (odometry.mode=vio makes no LiDAR features)"
+      else
+        stage "$run" refine || echo "paper-tables: $run: refine failed: $(tail -1 "$run/refine.stderr")"
+      fi
       stage "$run" evaluate || echo "paper-tables: $run: evaluate failed: $(tail -1 "$run/evaluate.stderr")"
     done
     if [ "$PRUNE" = 1 ]; then

@@ -104,11 +104,9 @@ def main():
                 if ev is None:
                     missing.append(f"seed {seed}: {last_error(run, 'odometry') or last_error(run, 'evaluate') or 'not run'}")
                     continue
-                if not (run / "refine" / "manifest.json").is_file():
-                    why = last_error(run, "refine") or "not run"
-                    if mode == "vio":
-                        why = "the refinement needs the LiDAR features, which VIO alone does not make (" + why + ")"
-                    missing.append(f"seed {seed}, refine: {why}")
+                # VIO alone makes no LiDAR features, which the refinement needs: not refined, said once below.
+                if mode != "vio" and not (run / "refine" / "manifest.json").is_file():
+                    missing.append(f"seed {seed}, refine: {last_error(run, 'refine') or 'not run'}")
                 al = dig(ev, "trajectories", "odometry_frames", "against_truth", "se3_aligned", "ape")
                 ate.append(dig(al, "rmse"))
                 rot.append(dig(al, "rotation_deg", "rmse"))
@@ -180,7 +178,7 @@ def main():
         "## Table II: ATE",
         "",
         "Odometry: `odometry/frames.tum` against the truth after SE(3) alignment, as the paper; refined: "
-        "`refine/trajectory.tum` georeferenced (through the RTK start, no alignment), which the paper does not report. "
+        "`refine/trajectory.tum` georeferenced (through the RTK start, no alignment), which the paper does not report; none in the MetroVIO rows, as VIO alone makes no LiDAR features, which the refinement needs. "
         "The paper's figures are those quoted in issues 5 and 8 (MetroLIO, MetroVIO, MetroLoc); the others are not "
         "quoted there and are left blank.",
         "",

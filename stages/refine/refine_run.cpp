@@ -121,6 +121,9 @@ std::vector<ImuState> odometryStates(const fs::path& dir) {
     if (!cols.contains(key)) throw InputError(diagFile.string() + ": columns." + key + ": missing");
   const auto &t = cols["t_s"], &ba = cols["accel_bias_m_s2"], &bg = cols["gyro_bias_rad_s"];
   const std::size_t n = frames.stamps_s.size();
+  if (t.empty() && n > 0 && fs::exists(dir / "vio_diagnostics.json"))
+    throw InputError(diagFile.string() + ": frames: 0 LiDAR frames (odometry.mode=vio); the refinement needs the LiDAR "
+                     "features: run metroloc-odometry with odometry.mode=lio or fused");
   if (t.size() != n || ba.size() != n || bg.size() != n)
     throw InputError(diagFile.string() + ": columns: " + std::to_string(t.size()) + " frames, frames.tum has " +
                      std::to_string(n));
