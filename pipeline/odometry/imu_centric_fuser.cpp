@@ -125,6 +125,11 @@ struct ImuCentricFuser::Impl {
     ceres::Solver::Options options;
     options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;  // a chain of states: banded
     options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    // The window starts at the last solution and the new state's IMU prediction, where the problem
+    // is nearly linear: a Gauss-Newton step is right, and LM's default damping (a trust region of
+    // 1e4) would spread it over five or six iterations (bench/fuser_bench.cpp). A failed step
+    // still shrinks the region.
+    options.initial_trust_region_radius = 1e10;
     options.max_num_iterations = config.max_iterations;
     options.num_threads = 1;
     options.logging_type = ceres::SILENT;

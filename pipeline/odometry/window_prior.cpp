@@ -142,17 +142,26 @@ MarginalPrior marginalize(const std::vector<MarginalizationFactor>& factors, con
   const Eigen::MatrixXd Hkm = H.bottomLeftCorner(k, m);
   const Eigen::MatrixXd Hs = H.bottomRightCorner(k, k) - Hkm * Hmm_inv * Hkm.transpose();
   const Eigen::VectorXd gs = g.tail(k) - Hkm * Hmm_inv * g.head(m);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Hs + Hs.transpose()));
-  const Eigen::VectorXd S = (es.eigenvalues().array() > 1e-8).select(es.eigenvalues(), 0.0);
-  const Eigen::VectorXd Ssqrt = S.cwiseSqrt();
-  const Eigen::VectorXd SinvSqrt = (S.array() > 0).select(Ssqrt.cwiseInverse(), 0.0);
+  // The prior's square root from a pivoted LDL^T of Hs = P^T L D L^T P: J = sqrt(D) L^T P, so
+  // J^T J = Hs, and r0 = sqrt(D)^-1 L^-1 P gs, so J^T r0 = gs. Pivots without information (at most
+  // 1e-8, as the eigenvalues before: directions nothing observed) are dropped. An LDL^T is several times
+  // cheaper than the eigendecomposition it replaces (bench/fuser_bench.cpp), with the same H and g.
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(0.5 * (Hs + Hs.transpose()));
+  const Eigen::VectorXd D = ldlt.vectorD();
+  const Eigen::VectorXd Dsqrt = (D.array() > 1e-8).select(D.cwiseMax(0.0).cwiseSqrt(), 0.0);
+  const Eigen::VectorXd DinvSqrt = (Dsqrt.array() > 0).select(Dsqrt.cwiseInverse(), 0.0);
+  // L^T P, with P as a matrix (Eigen's `matrix * transpositions` is not the product with P).
+  const Eigen::MatrixXd P = ldlt.transpositionsP() * Eigen::MatrixXd::Identity(k, k);
+  const Eigen::MatrixXd LtP = Eigen::MatrixXd(ldlt.matrixU()) * P;
+  Eigen::VectorXd Pg = ldlt.transpositionsP() * gs;
+  ldlt.matrixL().solveInPlace(Pg);
   MarginalPrior prior;
   for (double* b : kept) {
     prior.blocks.push_back({b, sizeOf[b]});
     prior.x0.emplace_back(b, b + sizeOf[b]);
   }
-  prior.J = Ssqrt.asDiagonal() * es.eigenvectors().transpose();
-  prior.r0 = SinvSqrt.asDiagonal() * es.eigenvectors().transpose() * gs;
+  prior.J = Dsqrt.asDiagonal() * LtP;
+  prior.r0 = DinvSqrt.asDiagonal() * Pg;
   return prior;
 }
 
