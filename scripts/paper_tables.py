@@ -24,6 +24,7 @@ PAPER_ATE_M = {("exp1-crossover-station", "lio"): 0.58, ("exp1-crossover-station
                ("exp3-long-run", "fused"): 5.62}
 # The paper's Table III as quoted in issues 5 and 8: time per frame on an i9-10980HK (ms).
 PAPER_TIME = {"lio": "32-37", "vio": "19-21"}
+PAPER_IMU_UPDATE_MS = 0.5  # Table III, IMUODOM
 LIO_STEPS = ("time_deskew_ms", "time_features_ms", "time_match_ms", "time_solve_ms", "time_total_ms")
 VIO_STEPS = ("time_track_ms", "time_depth_ms", "time_solve_ms", "time_marginalize_ms", "time_total_ms")
 
@@ -96,7 +97,7 @@ def main():
     for preset in presets:
         for mode in modes:
             ate, rot, ref, lio, vio, refine_s = [], [], [], {k: [] for k in LIO_STEPS}, {k: [] for k in VIO_STEPS}, []
-            cpu_frame, realtime = [], []
+            cpu_frame, realtime, imu_update = [], [], []
             missing = []
             for seed in seeds:
                 run = runs / f"{preset}-{seed}" / mode
@@ -116,6 +117,11 @@ def main():
                     col = dig(d, "columns", k)
                     if col:
                         lio[k].append(statistics.mean(col))
+                # The IMU odometry update (fused mode): the median over the LiDAR frames (wall, ms), as
+                # a run paused for a while (SIGSTOP) would make a mean meaningless.
+                col = dig(d, "columns", "fused_time_ms")
+                if mode == "fused" and col:
+                    imu_update.append(statistics.median(col))
                 v = load(run / "odometry" / "vio_diagnostics.json")
                 for k in VIO_STEPS:
                     col = dig(v, "columns", k)
@@ -149,6 +155,10 @@ def main():
                 unit = "image" if mode == "vio" else "LiDAR frame"
                 verdict = "within or below the paper's range" if c <= hi else "**slower than the paper**"
                 against.append(f"{name}: {c:.1f} ms of CPU {'an' if unit == 'image' else 'a'} {unit} against the paper's {PAPER_TIME[mode]} ms: {verdict}.")
+            if mode == "fused" and imu_update:
+                u = statistics.mean(imu_update)
+                against.append(f"{name}: IMU odometry update {u:.2f} ms (median a frame) against the paper's "
+                               f"{PAPER_IMU_UPDATE_MS} ms: " + ("within the paper's." if u <= PAPER_IMU_UPDATE_MS else "**slower than the paper**."))
             if mode == "fused" and realtime:
                 r = statistics.mean(realtime)
                 against.append(f"{name}: {r:.2f}x real time in CPU: " +
@@ -158,7 +168,8 @@ def main():
             total = (vio if mode == "vio" else lio)["time_total_ms"]
             t3.append([preset, METHODS.get(mode, mode), *(stat(lio[k], "{:.1f}") for k in LIO_STEPS[:-1]),
                        *(stat(vio[k], "{:.1f}") for k in VIO_STEPS[:-1]),
-                       stat(total, "{:.1f}"), PAPER_TIME.get(mode, "–"), stat(cpu_frame, "{:.1f}"),
+                       stat(total, "{:.1f}"), PAPER_TIME.get(mode, "–"), stat(imu_update, "{:.2f}"),
+                       f"{PAPER_IMU_UPDATE_MS}" if mode == "fused" else "–", stat(cpu_frame, "{:.1f}"),
                        stat(realtime, "{:.2f}"), stat(refine_s, "{:.0f}")])
 
     def table(head, rows):
@@ -187,14 +198,17 @@ def main():
         "## Table III: mean time per submodule",
         "",
         "Per LiDAR frame (LIO: de-skew, features, matching, solve) and per image (VIO: tracking, LiDAR depth, solve, "
-        "marginalisation), ms, the mean over the frames of a run, then over the seeds; refine: the stage's wall time (s). "
+        "marginalisation), ms, the mean over the frames of a run, then over the seeds; the IMU odometry update (fused: "
+        "`ImuCentricFuser::addState`, the window solve and marginalisation a LiDAR frame, the paper's IMUODOM): the median "
+        "over the frames of a run, then the mean over the seeds; refine: the stage's wall time (s). "
         "The paper's per-frame totals on an i9-10980HK as quoted in issues 5 and 8. The step columns are wall "
         "times, which a loaded machine inflates; `CPU per frame` (the odometry stage's CPU time over its LiDAR "
         "frames, ms; per image in `vio` mode) and `x real time` (the recording's length over that CPU time) are not "
         "inflated by the load.",
         "",
         table(["sequence", "method", "deskew", "features", "match", "LIO solve", "track", "depth", "VIO solve", "marginalize",
-               "total per frame", "paper total", "CPU per frame", "x real time", "refine (s)"], t3),
+               "total per frame", "paper total", "IMU odometry update", "paper IMUODOM", "CPU per frame", "x real time",
+               "refine (s)"], t3),
         "",
     ]
     md += ["## Against the paper", "", "Computed from the tables above (means over the seeds); the paper's machine is an "

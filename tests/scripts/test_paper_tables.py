@@ -16,7 +16,7 @@ def write(path: Path, doc):
     path.write_text(json.dumps(doc))
 
 
-def make_mode(run: Path, ate_m, refined_m, cpu_s, frames=10, lio_ms=30.0, vio=False):
+def make_mode(run: Path, ate_m, refined_m, cpu_s, frames=10, lio_ms=30.0, vio=False, fused_ms=None):
     """One mode's run folder as paper-tables.sh leaves it: evaluate, odometry and refine outputs."""
     ape = lambda rmse: {"ape": {"rmse": rmse, "rotation_deg": {"rmse": 0.1}}}
     write(run / "evaluate" / "report.json", {"trajectories": {
@@ -27,6 +27,8 @@ def make_mode(run: Path, ate_m, refined_m, cpu_s, frames=10, lio_ms=30.0, vio=Fa
     if not vio:
         cols.update({k: [lio_ms / 5] * frames for k in ("time_deskew_ms", "time_features_ms", "time_match_ms", "time_solve_ms")})
         cols["time_total_ms"] = [lio_ms] * frames
+    if fused_ms is not None:
+        cols["fused_time_ms"] = fused_ms
     write(run / "odometry" / "diagnostics.json", {"columns": cols})
     if vio:
         write(run / "odometry" / "vio_diagnostics.json", {"columns": {"t_s": t, "time_total_ms": [25.0] * frames}})
@@ -41,7 +43,7 @@ class PaperTables(TmpCase):
     def tables(self, runs: Path, notes: Path):
         out = self.tmp / "RESULTS.md"
         r = subprocess.run(["/usr/bin/python3", SCRIPT, "--runs", runs, "--seeds", "1 2 3", "--presets", "exp1-crossover-station",
-                            "--modes", "lio vio", "--commands", self.tmp / "none.log", "--out", out, "--notes", notes],
+                            "--modes", "lio vio fused", "--commands", self.tmp / "none.log", "--out", out, "--notes", notes],
                            capture_output=True, text=True, timeout=60)
         self.assertEqual(r.returncode, 0, r.stderr)
         return out.read_text()
@@ -53,6 +55,11 @@ class PaperTables(TmpCase):
             make_mode(runs / f"exp1-crossover-station-{seed}" / "lio", ate, ate / 2, cpu_s=0.3)
         for seed, ate in ((1, 2.0), (2, 1.0)):
             make_mode(runs / f"exp1-crossover-station-{seed}" / "vio", ate, None, cpu_s=0.4, vio=True)
+        # Fused on three seeds: the IMU odometry update is each run's median (one frame paused for
+        # 1e5 ms changes nothing), then the mean over the seeds.
+        for seed, med in ((1, 2.0), (2, 3.0), (3, 4.0)):
+            make_mode(runs / f"exp1-crossover-station-{seed}" / "fused", 0.1, 0.05, cpu_s=0.5,
+                      fused_ms=[med - 1] * 4 + [med] * 2 + [med + 1] * 3 + [1e5])
         (runs / "exp1-crossover-station-3" / "vio").mkdir(parents=True)
         (runs / "exp1-crossover-station-3" / "vio" / "odometry.stderr").write_text("metroloc-odometry: error: boom\n")
         notes = self.tmp / "notes.md"
@@ -72,7 +79,11 @@ class PaperTables(TmpCase):
         self.assertIn("MetroLIO: 30.0 ms of CPU a LiDAR frame against the paper's 32-37 ms: within or below the paper's range.", md)
         # The failed seed is named with its error, the refinement after VIO explained.
         self.assertIn("seed 3: metroloc-odometry: error: boom", md)
-        self.assertIn("the refinement needs the LiDAR features, which VIO alone does not make", md)
+        self.assertIn("none in the MetroVIO rows, as VIO alone makes no LiDAR features", md)
+        self.assertNotIn("seed 1, refine", md)  # VIO is not refined: said once, not per seed
+        # The IMU odometry update: medians 2, 3, 4 ms, their mean and spread, against IMUODOM's 0.5 ms.
+        self.assertIn("| 3.00 ± 1.00 (n=3) | 0.5 |", md)
+        self.assertIn("MetroLoc: IMU odometry update 3.00 ms (median a frame) against the paper's 0.5 ms: **slower than the paper**.", md)
         self.assertIn("A note.", md)
         self.assertIn("abc123", md)
 
