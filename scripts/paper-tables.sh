@@ -12,8 +12,13 @@
 # --prune: once every mode of a seed has run, its recording (input/recording.bag) and ingested LiDAR
 # (ingest/lidar.bin) are deleted, manifests kept: exp3-long-run takes 24 GB a seed while it runs.
 # A pruned seed is not run again (its results stay); delete its folder to redo it.
+# Relative --runs, --out and METROLOC_BUILD_DIR are taken from the directory it is called from;
+# the defaults are in the source tree.
 set -euo pipefail
+CALLER_DIR=$PWD
 cd "$(dirname "$0")/.."
+# A path from the caller's directory; relative to the source tree when inside it (shorter logs).
+fromCaller() { case "$1" in /*) realpath -m --relative-base=. "$1" ;; *) realpath -m --relative-base=. "$CALLER_DIR/$1" ;; esac; }
 INVOCATION="scripts/paper-tables.sh $*"
 RUNS=runs/paper
 SEEDS="102 103 104"
@@ -25,18 +30,19 @@ PRUNE=0
 SIM_EXTRA=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --runs) RUNS=$2; shift 2 ;;
+    --runs) RUNS=$(fromCaller "$2"); shift 2 ;;
     --seeds) SEEDS=$2; shift 2 ;;
     --presets) PRESETS=$2; shift 2 ;;
     --modes) MODES=$2; shift 2 ;;
-    --out) OUT=$2; shift 2 ;;
+    --out) OUT=$(fromCaller "$2"); shift 2 ;;
     --no-build) BUILD=0; shift ;;
     --prune) PRUNE=1; shift ;;
     --) shift; SIM_EXTRA=("$@"); break ;;
     *) echo "paper-tables: unknown option $1 (see the header of $0)" >&2; exit 2 ;;
   esac
 done
-BUILD_DIR=${METROLOC_BUILD_DIR:-build}
+BUILD_DIR=${METROLOC_BUILD_DIR:+$(fromCaller "$METROLOC_BUILD_DIR")}
+BUILD_DIR=${BUILD_DIR:-build}
 case "$BUILD_DIR" in /*) BIN=$BUILD_DIR/bin ;; *) BIN=$PWD/$BUILD_DIR/bin ;; esac
 THREADS=${METROLOC_THREADS:-$(nproc)}
 FLAGS=(--quiet --threads "$THREADS")

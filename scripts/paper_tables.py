@@ -218,6 +218,7 @@ def main():
     if notes:
         md += ["## Missing or failed runs", "", *(f"- {n}" for n in notes), ""]
     md += ["## Commands", "", "```", commands or "(none logged: every stage was already done)", "```", ""]
+    Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     Path(a.out).write_text("\n".join(md))
 
 

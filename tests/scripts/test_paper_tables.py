@@ -87,6 +87,22 @@ class PaperTables(TmpCase):
         self.assertIn("A note.", md)
         self.assertIn("abc123", md)
 
+    def test_script_takes_relative_paths_from_the_callers_directory(self):
+        # Every seed pruned: paper-tables.sh runs no stage and only writes the tables, from a
+        # directory outside the source tree, with relative --runs and --out.
+        runs = self.tmp / "work" / "runs"
+        for seed in (1, 2, 3):
+            make_mode(runs / f"exp1-crossover-station-{seed}" / "lio", 0.1 * seed, 0.05, cpu_s=0.3)
+            (runs / f"exp1-crossover-station-{seed}" / "pruned").write_text("x\n")
+        r = subprocess.run(["bash", SOURCE / "scripts" / "paper-tables.sh", "--no-build", "--runs", "runs", "--out",
+                            "out/RESULTS.md", "--seeds", "1 2 3", "--presets", "exp1-crossover-station", "--modes", "lio"],
+                           cwd=self.tmp / "work", capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        md = (self.tmp / "work" / "out" / "RESULTS.md").read_text()
+        self.assertIn("| exp1-crossover-station | MetroLIO | 0.200 ± 0.100 (n=3) |", md)
+        self.assertTrue((runs / "commands.log").is_file())
+        self.assertFalse((SOURCE / "runs" / "out").exists())
+
 
 if __name__ == "__main__":
     unittest.main()
