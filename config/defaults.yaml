@@ -162,6 +162,10 @@ odometry:
   fused:
     window_states: 10
     max_iterations: 6
+    # Levenberg-Marquardt's first trust region (Ceres's default 1e4 takes five or six damped
+    # steps where one Gauss-Newton step is right; whether that costs accuracy is being measured,
+    # docs/BENCHMARKS.md "The IMU odometry update").
+    initial_trust_region: 1.0e10
     lio_relative_variance_share: 0.01
     lio_sigma_floor_m: 0.0001
     lio_sigma_floor_rad: 0.00002

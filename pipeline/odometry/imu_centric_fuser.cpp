@@ -128,8 +128,8 @@ struct ImuCentricFuser::Impl {
     // The window starts at the last solution and the new state's IMU prediction, where the problem
     // is nearly linear: a Gauss-Newton step is right, and LM's default damping (a trust region of
     // 1e4) would spread it over five or six iterations (bench/fuser_bench.cpp). A failed step
-    // still shrinks the region.
-    options.initial_trust_region_radius = 1e10;
+    // still shrinks the region. FusedConfig::initial_trust_region.
+    options.initial_trust_region_radius = config.initial_trust_region;
     options.max_num_iterations = config.max_iterations;
     options.num_threads = 1;
     options.logging_type = ceres::SILENT;

@@ -25,6 +25,10 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 struct FusedConfig {
   int window_states = 10;  // states (LiDAR frame ends) in the window: 1 s at 10 Hz
   int max_iterations = 6;
+  // Levenberg-Marquardt's first trust region: large, as the window starts at its last solution
+  // and the new state's IMU prediction, where one Gauss-Newton step is right (Ceres's default is
+  // 1e4: five or six damped steps; docs/ODOMETRY.md).
+  double initial_trust_region = 1e10;
   // The LIO relative constraint's covariance: this share of the sum of the two frames' LiDAR pose
   // covariances (consecutive frames are registered to the same map, and most of their error is
   // that map's, common to both: it cancels in their relative motion), plus a floor (metres,

@@ -40,6 +40,7 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   FusedStageConfig k;
   k.fuser.window_states = c.getInt("fused.window_states");
   k.fuser.max_iterations = c.getInt("fused.max_iterations");
+  k.fuser.initial_trust_region = c.getDouble("fused.initial_trust_region");
   k.fuser.lio_relative_variance_share = c.getDouble("fused.lio_relative_variance_share");
   k.fuser.lio_sigma_floor_m = c.getDouble("fused.lio_sigma_floor_m");
   k.fuser.lio_sigma_floor_rad = c.getDouble("fused.lio_sigma_floor_rad");
@@ -55,6 +56,7 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   };
   positive(k.fuser.window_states - 1, "window_states (at least 2)");
   positive(k.fuser.max_iterations, "max_iterations");
+  positive(k.fuser.initial_trust_region, "initial_trust_region");
   positive(k.fuser.lio_relative_variance_share, "lio_relative_variance_share");
   positive(k.fuser.lio_sigma_floor_m, "lio_sigma_floor_m");
   positive(k.fuser.lio_sigma_floor_rad, "lio_sigma_floor_rad");
