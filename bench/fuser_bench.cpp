@@ -17,14 +17,6 @@ using namespace metroloc::odometry;
 
 namespace {
 
-Eigen::Isometry3d truePose(const imu::testing::ImuRun& run, double t) {
-  const sim::BodyState s = run.traj.at(t);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = s.R_world_imu;
-  T.translation() = s.p_world_imu;
-  return T;
-}
-
 // A pose with noise of the given sigmas (position metres, rotation radians), seeded.
 Eigen::Isometry3d noisy(const Eigen::Isometry3d& T, double sigma_m, double sigma_rad, std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
@@ -49,19 +41,19 @@ std::vector<StateInput> stageInputs(const imu::testing::ImuRun& run, double t0, 
   Matrix6d info = Matrix6d::Zero();
   info.diagonal() << 1 / 9e-6, 1 / 9e-6, 1 / 9e-6, 1 / 2.5e-7, 1 / 2.5e-7, 1 / 2.5e-7;  // 3 mm, 0.5 mrad
   std::deque<std::pair<double, Eigen::Isometry3d>> lio;  // the last `span` LIO poses
-  lio.emplace_back(t0, noisy(truePose(run, t0), 0.003, 0.0005, rng));
+  lio.emplace_back(t0, noisy(run.pose(t0), 0.003, 0.0005, rng));
   std::vector<StateInput> out;
   for (int k = 1; t0 + 0.1 * k <= t1 + 1e-9; ++k) {
     const double t = t0 + 0.1 * k, tp = t - 0.1;
     StateInput in{t, {}};
-    const Eigen::Isometry3d Tl = noisy(truePose(run, t), 0.003, 0.0005, rng);
+    const Eigen::Isometry3d Tl = noisy(run.pose(t), 0.003, 0.0005, rng);
     for (const auto& [ts, Ts] : lio)
       in.constraints.push_back(relativeFromAbsolute(kSensorLio, ts, Ts, info, t, Tl, info,
                                                     cfg.lio_relative_variance_share, cfg.lio_sigma_floor_m,
                                                     cfg.lio_sigma_floor_rad));
-    const double dist = (truePose(run, t).translation() - truePose(run, tp).translation()).norm();
-    in.constraints.push_back(relativeWithSigmas(kSensorVio, tp, noisy(truePose(run, tp), 0.003, 0.001, rng), t,
-                                                noisy(truePose(run, t), 0.003, 0.001, rng),
+    const double dist = (run.pose(t).translation() - run.pose(tp).translation()).norm();
+    in.constraints.push_back(relativeWithSigmas(kSensorVio, tp, noisy(run.pose(tp), 0.003, 0.001, rng), t,
+                                                noisy(run.pose(t), 0.003, 0.001, rng),
                                                 cfg.vio_sigma_m + cfg.vio_sigma_per_m * dist, cfg.vio_sigma_rad));
     lio.emplace_back(t, Tl);
     while (static_cast<int>(lio.size()) > span) lio.pop_front();
@@ -85,7 +77,7 @@ void BM_FuserAddState(benchmark::State& state) {
     fuser = std::make_unique<ImuCentricFuser>(FusedConfig{}, imu::ImuNoise{}, earth);
     ImuState start;
     start.t_s = t0;
-    start.T_world_imu = truePose(run, t0);
+    start.T_world_imu = run.pose(t0);
     start.v_world = run.traj.at(t0).v_world;
     fuser->initialize(start, StateSigmas{});
     for (const auto& m : imu) fuser->addImu(m);

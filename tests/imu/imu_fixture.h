@@ -4,6 +4,8 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "imu/imu_types.h"
 #include "sim/imu_model.h"
 #include "sim/test_lines.h"
@@ -24,6 +26,15 @@ struct ImuRun {
   sim::EarthModel earth{30.5, 114.3, 20.0, false, false};
   const Eigen::Vector3d g{0.0, 0.0, -9.80665};
   double rate_hz = 200.0;
+
+  // The true T_world_imu at t.
+  Eigen::Isometry3d pose(double t) const {
+    const sim::BodyState s = traj.at(t);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = s.R_world_imu;
+    T.translation() = s.p_world_imu;
+    return T;
+  }
 
   // Error-free readings at rate_hz over [t0, t1] (inclusive), plus white noise if given.
   std::vector<ImuMeasurement> readings(double t0, double t1, double gyroSigma = 0, double accelSigma = 0,

@@ -10,14 +10,6 @@
 namespace metroloc::odometry {
 namespace {
 
-Eigen::Isometry3d truePose(const imu::testing::ImuRun& run, double t) {
-  const sim::BodyState s = run.traj.at(t);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = s.R_world_imu;
-  T.translation() = s.p_world_imu;
-  return T;
-}
-
 struct FuserRun {
   std::vector<FusedOutput> out;
   double final_position_error_m = 0.0;
@@ -34,7 +26,7 @@ FuserRun runFuser(bool constraints, double gap0 = 1e9, double gap1 = 1e9) {
   ImuCentricFuser fuser(FusedConfig{}, imu::ImuNoise{}, earth);
   ImuState start;
   start.t_s = 20.0;
-  start.T_world_imu = truePose(run, 20.0);
+  start.T_world_imu = run.pose(20.0);
   start.v_world = run.traj.at(20.0).v_world;
   StateSigmas sig;
   sig.accel_bias_m_s2 = 0.05;
@@ -45,7 +37,7 @@ FuserRun runFuser(bool constraints, double gap0 = 1e9, double gap1 = 1e9) {
     const double t0 = 20.0 + 0.1 * (k - 1), t1 = 20.0 + 0.1 * k;
     std::vector<RelativePoseConstraint> cs;
     if (constraints && !(t1 > gap0 && t1 <= gap1))
-      cs.push_back(relativeWithSigmas(kSensorLio, t0, truePose(run, t0), t1, truePose(run, t1), 0.002, 0.0005));
+      cs.push_back(relativeWithSigmas(kSensorLio, t0, run.pose(t0), t1, run.pose(t1), 0.002, 0.0005));
     if (k == 100) {
       const ImuPrediction p = fuser.predict(t1);
       EXPECT_NEAR(p.state.t_s, t1, 1e-9);
@@ -54,7 +46,7 @@ FuserRun runFuser(bool constraints, double gap0 = 1e9, double gap1 = 1e9) {
     for (auto& o : fuser.addState(t1, cs)) r.out.push_back(std::move(o));
   }
   for (auto& o : fuser.flush()) r.out.push_back(std::move(o));
-  r.final_position_error_m = (r.out.back().state.T_world_imu.translation() - truePose(run, 40.0).translation()).norm();
+  r.final_position_error_m = (r.out.back().state.T_world_imu.translation() - run.pose(40.0).translation()).norm();
   return r;
 }
 
