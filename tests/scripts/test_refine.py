@@ -163,6 +163,21 @@ class Refine(TmpCase):
         self.assertFalse(g["anchored"])
         self.assertEqual(g["gnss_fixes_used"], 0)
 
+        # Odometry from VIO alone (no LiDAR frames in diagnostics.json, vio_diagnostics.json
+        # beside it): a one-line error that says the refinement needs the LiDAR features.
+        vio = self.tmp / "vio_only"
+        shutil.copytree(run / "ingest", vio / "ingest")
+        shutil.copytree(run / "odometry", vio / "odometry")
+        (vio / "odometry" / "diagnostics.json").write_text(json.dumps(
+            {"frames": 0, "columns": {"t_s": [], "accel_bias_m_s2": [], "gyro_bias_rad_s": []}}))
+        (vio / "odometry" / "vio_diagnostics.json").write_text(json.dumps({"columns": {"t_s": []}}))
+        r = self.run_cmd([REFINE, "--run", vio, "--quiet", "--threads", "2"])
+        self.assertEqual(r.returncode, 3, r.stderr)
+        self.assertIn("diagnostics.json", r.stderr)
+        self.assertIn("odometry.mode=lio or fused", r.stderr)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+        self.assertFalse((vio / "refine").exists())
+
     def test_errors(self):
         run = self.tmp / "empty"
         (run / "input").mkdir(parents=True)
