@@ -22,11 +22,11 @@ void resetRange(std::int64_t lo[3], std::int64_t hi[3]) {
   for (int a = 0; a < 3; ++a) lo[a] = std::int64_t(1) << 40, hi[a] = -(std::int64_t(1) << 40);
 }
 
-// The sort's second buffer, shared by the grids of a thread (a stage adds from one thread).
-HugePageArray<VoxelGrid::PointRecord>& scratch(std::size_t n) {
-  thread_local HugePageArray<VoxelGrid::PointRecord> s;
-  if (s.size() < n) s = HugePageArray<VoxelGrid::PointRecord>(n);
-  return s;
+// The sort's two word buffers, shared by the grids of a thread (a stage adds from one thread).
+std::uint64_t* sortWords(int which, std::size_t n) {
+  thread_local HugePageArray<std::uint64_t> s[2];
+  if (s[which].size() < n) s[which] = HugePageArray<std::uint64_t>(n);
+  return s[which].data();
 }
 
 }  // namespace
@@ -122,84 +122,42 @@ void VoxelGrid::add(const PointSample* points, std::size_t n) {
   }
 }
 
-// Sorts the chunk by key and sums its equal keys into a new run. In parallel (TBB) over a few
-// parts of the chunk: each radix pass counts and scatters part by part (stable, so the points of
-// a voxel are summed in the order they came, whatever the number of threads), and the sums are
-// made part by part with the parts cut at voxel boundaries.
-void VoxelGrid::flush() {
-  const std::size_t n = chunk_n_;
-  if (n == 0) return;
-  // The key relative to the chunk's minimum, packed into the bits that vary: (i, j, k) order kept.
-  const int bz = bitWidth(std::uint64_t(hi_[2] - lo_[2])), by = bitWidth(std::uint64_t(hi_[1] - lo_[1]));
-  const int bits = bitWidth(std::uint64_t(hi_[0] - lo_[0])) + by + bz;
-  constexpr int kDigit = 8, kBuckets = 1 << kDigit;
-  const int passes = (bits + kDigit - 1) / kDigit;
-  const std::size_t parts = n < (std::size_t(1) << 16) ? 1 : std::size_t(std::clamp(tbb::this_task_arena::max_concurrency(), 1, 8));
-  auto partBegin = [&](std::size_t t) { return n * t / parts; };
-  auto forParts = [&](auto&& f) {
-    if (parts == 1) f(std::size_t(0));
-    else tbb::parallel_for(std::size_t(0), parts, f);
-  };
-  PointRecord* a = chunk_.data();
-  const std::int64_t lo0 = lo_[0], lo1 = lo_[1], lo2 = lo_[2];
-  forParts([&](std::size_t t) {
-    for (std::size_t i = partBegin(t); i < partBegin(t + 1); ++i) {
-      const std::uint64_t k = a[i].key;
-      a[i].key = ((std::uint64_t(std::int64_t(k >> (2 * kVoxelKeyBits)) - lo0)) << (by + bz)) |
-                 ((std::uint64_t(std::int64_t((k >> kVoxelKeyBits) & kFieldMask) - lo1)) << bz) |
-                 std::uint64_t(std::int64_t(k & kFieldMask) - lo2);
-    }
-  });
-  PointRecord* b = scratch(chunk_points_).data();
-  std::vector<std::size_t> hist(parts * kBuckets);
-  for (int p = 0; p < passes; ++p) {
-    const int shift = p * kDigit;
-    forParts([&](std::size_t t) {
-      std::size_t* h = hist.data() + t * kBuckets;
-      std::fill(h, h + kBuckets, 0);
-      for (std::size_t i = partBegin(t); i < partBegin(t + 1); ++i) ++h[(a[i].key >> shift) & (kBuckets - 1)];
-    });
-    const std::size_t d0 = (a[0].key >> shift) & (kBuckets - 1);
-    std::size_t same = 0;
-    for (std::size_t t = 0; t < parts; ++t) same += hist[t * kBuckets + d0];
-    if (same == n) continue;  // the digit is the same everywhere
-    // Part t's first slot for digit d: after every smaller digit, and digit d of parts before t.
-    std::size_t sum = 0;
-    for (int d = 0; d < kBuckets; ++d)
-      for (std::size_t t = 0; t < parts; ++t) {
-        const std::size_t c = hist[t * kBuckets + d];
-        hist[t * kBuckets + d] = sum;
-        sum += c;
-      }
-    forParts([&](std::size_t t) {
-      std::size_t* h = hist.data() + t * kBuckets;
-      for (std::size_t i = partBegin(t); i < partBegin(t + 1); ++i) b[h[(a[i].key >> shift) & (kBuckets - 1)]++] = a[i];
-    });
-    std::swap(a, b);
-  }
-  // Equal keys summed, the full key back: part t from its first voxel boundary at or after its
-  // start, written from that slot on (a part has no more voxels than points), then moved down.
-  Run run;
-  run.v = takeBuffer(n);
+namespace {
+
+// Runs f(t) for the parts t of [0, parts), in parallel (TBB) when there are several.
+template <class F>
+void forParts(std::size_t parts, F&& f) {
+  if (parts == 1) f(std::size_t(0));
+  else tbb::parallel_for(std::size_t(0), parts, f);
+}
+
+// Sums the points of each voxel, the chunk's records read in sorted order (keyAt(i): the i-th
+// packed relative key; recordAt(i): its record), into out; returns the number of voxels. Part t
+// starts at its first voxel boundary at or after n t / parts and is written from that slot on (a
+// part has no more voxels than points), then moved down.
+template <class KeyAt, class RecordAt>
+std::size_t sumSorted(std::size_t n, std::size_t parts, KeyAt keyAt, RecordAt recordAt, const std::int64_t lo[3], int by,
+                      int bz, VoxelGrid::VoxelSum* out) {
+  using VoxelSum = VoxelGrid::VoxelSum;
   const std::uint64_t mz = (std::uint64_t(1) << bz) - 1, my = (std::uint64_t(1) << by) - 1;
-  VoxelSum* out = run.v.data();
   std::vector<std::size_t> from(parts + 1), written(parts);
   for (std::size_t t = 0; t <= parts; ++t) {
-    std::size_t i = t == parts ? n : partBegin(t);
-    while (i > 0 && i < n && a[i].key == a[i - 1].key) ++i;
+    std::size_t i = t == parts ? n : n * t / parts;
+    while (i > 0 && i < n && keyAt(i) == keyAt(i - 1)) ++i;
     from[t] = std::max(i, t > 0 ? from[t - 1] : std::size_t(0));
   }
-  forParts([&](std::size_t t) {
+  forParts(parts, [&](std::size_t t) {
     std::size_t m = from[t];
-    for (std::size_t i = from[t]; i < from[t + 1];) {
-      const std::uint64_t rk = a[i].key;
+    const std::size_t end = from[t + 1];
+    for (std::size_t i = from[t]; i < end;) {
+      const std::uint64_t rk = keyAt(i);
       VoxelSum s{};
-      s.key = (std::uint64_t((rk >> (by + bz)) + lo0) << (2 * kVoxelKeyBits)) |
-              (std::uint64_t(((rk >> bz) & my) + lo1) << kVoxelKeyBits) | std::uint64_t((rk & mz) + lo2);
-      s.t_first = a[i].t;
-      s.t_last = a[i].t;
-      for (; i < n && a[i].key == rk; ++i) {
-        const PointRecord& r = a[i];
+      s.key = (std::uint64_t((rk >> (by + bz)) + lo[0]) << (2 * kVoxelKeyBits)) |
+              (std::uint64_t(((rk >> bz) & my) + lo[1]) << kVoxelKeyBits) | std::uint64_t((rk & mz) + lo[2]);
+      s.t_first = recordAt(i, end).t;
+      s.t_last = s.t_first;
+      for (; i < end && keyAt(i) == rk; ++i) {
+        const VoxelGrid::PointRecord& r = recordAt(i, end);
         s.sx += r.ox, s.sy += r.oy, s.sz += r.oz;
         s.s_intensity += r.intensity;
         s.s_chainage += r.chainage;
@@ -218,7 +176,88 @@ void VoxelGrid::flush() {
     if (m != from[t]) std::memmove(out + m, out + from[t], written[t] * sizeof(VoxelSum));
     m += written[t];
   }
-  run.n = m;
+  return m;
+}
+
+}  // namespace
+
+// Sorts the chunk by key and sums its equal keys into a new run. The sort moves 8-byte words, not
+// the 40-byte records: each point's key relative to the chunk's minimum, packed into the bits that
+// vary ((i, j, k) order kept), above its index in the chunk. An LSD radix sort of 11-bit digits
+// over the key bits only (stable, so a voxel's points stay in the order they came; digits that
+// are the same everywhere skipped), then the sums read the records by index. In parallel (TBB)
+// over a few parts of the chunk: each radix pass counts and scatters part by part, and the sums
+// are made part by part with the parts cut at voxel boundaries, so the voxels are the same to the
+// bit whatever the number of threads.
+void VoxelGrid::flush() {
+  const std::size_t n = chunk_n_;
+  if (n == 0) return;
+  const int bz = bitWidth(std::uint64_t(hi_[2] - lo_[2])), by = bitWidth(std::uint64_t(hi_[1] - lo_[1]));
+  const int bits = bitWidth(std::uint64_t(hi_[0] - lo_[0])) + by + bz;
+  const int ib = std::max(1, bitWidth(std::uint64_t(n - 1)));  // the index's bits
+  const std::size_t parts = n < (std::size_t(1) << 16) ? 1 : std::size_t(std::clamp(tbb::this_task_arena::max_concurrency(), 1, 8));
+  auto partBegin = [&](std::size_t t) { return n * t / parts; };
+  const PointRecord* rec = chunk_.data();
+  const std::int64_t lo0 = lo_[0], lo1 = lo_[1], lo2 = lo_[2];
+  auto relativeKey = [&](std::uint64_t k) {
+    return ((std::uint64_t(std::int64_t(k >> (2 * kVoxelKeyBits)) - lo0)) << (by + bz)) |
+           ((std::uint64_t(std::int64_t((k >> kVoxelKeyBits) & kFieldMask) - lo1)) << bz) |
+           std::uint64_t(std::int64_t(k & kFieldMask) - lo2);
+  };
+  Run run;
+  run.v = takeBuffer(n);
+  if (bits + ib > 64) {
+    // Keys and indices do not fit one word (a chunk spread over kilometres): a comparison sort.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = {relativeKey(rec[i].key), std::uint32_t(i)};
+    std::sort(order.begin(), order.end());
+    run.n = sumSorted(
+        n, parts, [&](std::size_t i) { return order[i].first; },
+        [&](std::size_t i, std::size_t) -> const PointRecord& { return rec[order[i].second]; }, lo_, by, bz, run.v.data());
+  } else {
+    constexpr int kDigit = 11, kBuckets = 1 << kDigit;
+    const int passes = (bits + kDigit - 1) / kDigit;
+    std::uint64_t* a = sortWords(0, chunk_points_);
+    std::uint64_t* b = sortWords(1, chunk_points_);
+    forParts(parts, [&](std::size_t t) {
+      for (std::size_t i = partBegin(t); i < partBegin(t + 1); ++i) a[i] = (relativeKey(rec[i].key) << ib) | i;
+    });
+    std::vector<std::size_t> hist(parts * kBuckets);
+    for (int p = 0; p < passes; ++p) {
+      const int shift = ib + p * kDigit;
+      forParts(parts, [&](std::size_t t) {
+        std::size_t* h = hist.data() + t * kBuckets;
+        std::fill(h, h + kBuckets, 0);
+        for (std::size_t i = partBegin(t); i < partBegin(t + 1); ++i) ++h[(a[i] >> shift) & (kBuckets - 1)];
+      });
+      const std::size_t d0 = (a[0] >> shift) & (kBuckets - 1);
+      std::size_t same = 0;
+      for (std::size_t t = 0; t < parts; ++t) same += hist[t * kBuckets + d0];
+      if (same == n) continue;
+      // Part t's first slot for digit d: after every smaller digit, and digit d of parts before t.
+      std::size_t sum = 0;
+      for (int d = 0; d < kBuckets; ++d)
+        for (std::size_t t = 0; t < parts; ++t) {
+          const std::size_t c = hist[t * kBuckets + d];
+          hist[t * kBuckets + d] = sum;
+          sum += c;
+        }
+      forParts(parts, [&](std::size_t t) {
+        std::size_t* h = hist.data() + t * kBuckets;
+        for (std::size_t i = partBegin(t); i < partBegin(t + 1); ++i) b[h[(a[i] >> shift) & (kBuckets - 1)]++] = a[i];
+      });
+      std::swap(a, b);
+    }
+    const std::uint64_t mi = (std::uint64_t(1) << ib) - 1;
+    constexpr std::size_t kAhead = 16;  // the records are read out of order: ask for them early
+    run.n = sumSorted(
+        n, parts, [&](std::size_t i) { return a[i] >> ib; },
+        [&](std::size_t i, std::size_t end) -> const PointRecord& {
+          if (i + kAhead < end) __builtin_prefetch(rec + (a[i + kAhead] & mi));
+          return rec[a[i] & mi];
+        },
+        lo_, by, bz, run.v.data());
+  }
   chunk_n_ = 0;
   resetRange(lo_, hi_);
   runs_.push_back(std::move(run));
@@ -238,26 +277,27 @@ void addSums(VoxelGrid::VoxelSum& s, const VoxelGrid::VoxelSum& t) {
   s.t_last = std::max(s.t_last, t.t_last);
 }
 
-// Merges k sorted ranges [x[r], e[r]) into o (equal keys summed in range order: oldest run
-// first, so a voxel's sums do not depend on how the key range was cut); returns the end of o.
-VoxelGrid::VoxelSum* mergeRanges(const VoxelGrid::VoxelSum** x, const VoxelGrid::VoxelSum** e, std::size_t k,
-                                 VoxelGrid::VoxelSum* o) {
+// Merges k sorted ranges [x[r], e[r]) into o, each voxel written as convert(sums, *o) (equal
+// keys summed in range order: oldest run first, so a voxel's sums do not depend on how the key
+// range was cut); returns the end of o.
+template <class T, class Convert>
+T* mergeRanges(const VoxelGrid::VoxelSum** x, const VoxelGrid::VoxelSum** e, std::size_t k, T* o, Convert convert) {
   using VoxelSum = VoxelGrid::VoxelSum;
   if (k == 2) {  // the common case, without the scan over heads
     const VoxelSum *a = x[0], *ae = e[0], *b = x[1], *be = e[1];
     while (a < ae && b < be) {
       if (a->key < b->key) {
-        *o++ = *a++;
+        convert(*a++, *o++);
       } else if (b->key < a->key) {
-        *o++ = *b++;
+        convert(*b++, *o++);
       } else {
         VoxelSum s = *a++;
         addSums(s, *b++);
-        *o++ = s;
+        convert(s, *o++);
       }
     }
-    if (a < ae) std::memcpy(o, a, (ae - a) * sizeof(VoxelSum)), o += ae - a;
-    if (b < be) std::memcpy(o, b, (be - b) * sizeof(VoxelSum)), o += be - b;
+    for (; a < ae; ++a) convert(*a, *o++);
+    for (; b < be; ++b) convert(*b, *o++);
     return o;
   }
   for (;;) {
@@ -270,34 +310,61 @@ VoxelGrid::VoxelSum* mergeRanges(const VoxelGrid::VoxelSum** x, const VoxelGrid:
     VoxelSum s = *x[r]++;
     for (++r; r < k; ++r)
       if (x[r] < e[r] && x[r]->key == m) addSums(s, *x[r]++);
-    *o++ = s;
+    convert(s, *o++);
   }
 }
 
-}  // namespace
-
-// One pass over the runs [first, end): the key range is cut into parts at keys of the largest
-// run, one part a thread (TBB), each written from its upper-bound slot and then moved down.
-VoxelGrid::Run VoxelGrid::mergeRuns(std::size_t first) {
-  const std::size_t k = runs_.size() - first;
-  std::size_t total = 0, big = first;
-  for (std::size_t r = first; r < runs_.size(); ++r) {
-    total += runs_[r].n;
-    if (runs_[r].n > runs_[big].n) big = r;
+// The map voxel of a voxel's sums.
+void toMapVoxel(const VoxelGrid::VoxelSum& s, double leaf, double inv, MapVoxel& v) {
+  const std::int64_t ijk[3] = {std::int64_t((s.key >> (2 * kVoxelKeyBits)) & kFieldMask) - kVoxelKeyBias,
+                               std::int64_t((s.key >> kVoxelKeyBits) & kFieldMask) - kVoxelKeyBias,
+                               std::int64_t(s.key & kFieldMask) - kVoxelKeyBias};
+  const double sums[3] = {s.sx, s.sy, s.sz};
+  const double n = s.count;
+  for (int a = 0; a < 3; ++a) {
+    // The mean offset, kept inside the voxel as floor(p / leaf) sees it (float sums may round
+    // up to the leaf itself, and ijk * leaf / leaf may round below ijk).
+    double p = double(ijk[a]) * leaf + std::clamp(sums[a] / n, 0.0, leaf * (1.0 - 1e-9));
+    while (std::floor(p * inv) < double(ijk[a])) p = std::nextafter(p, INFINITY);
+    while (std::floor(p * inv) > double(ijk[a])) p = std::nextafter(p, -INFINITY);
+    v.p[a] = p;
+    v.ijk[a] = int(ijk[a]);
   }
-  Run out;
-  out.v = takeBuffer(total);
+  v.intensity = static_cast<float>(s.s_intensity / n);
+  v.chainage_m = static_cast<float>(s.s_chainage / n);
+  v.count = s.count;
+  v.rail = s.rail;
+  v.t_first_s = s.t_first;
+  v.t_last_s = s.t_last;
+  v.coloured = s.coloured > 0;
+  const std::uint32_t colour_sums[3] = {s.sr, s.sg, s.sb};
+  for (int c = 0; c < 3; ++c) v.rgb[c] = v.coloured ? std::uint8_t((colour_sums[c] + s.coloured / 2) / s.coloured) : 0;
+}
+
+// One pass over the sorted runs (begin, size) into out (room for the sum of their sizes), each
+// voxel written as convert(sums, out[i]): the key range is cut into parts at keys of the largest
+// run, one part a thread (TBB), each written from its upper-bound slot and then moved down.
+// Returns the number of voxels.
+template <class T, class Convert>
+std::size_t mergeSortedRuns(const std::vector<std::pair<const VoxelGrid::VoxelSum*, std::size_t>>& runs, T* out, Convert convert) {
+  using VoxelSum = VoxelGrid::VoxelSum;
+  const std::size_t k = runs.size();
+  std::size_t total = 0, big = 0;
+  for (std::size_t r = 0; r < k; ++r) {
+    total += runs[r].second;
+    if (runs[r].second > runs[big].second) big = r;
+  }
   const std::size_t parts = total < (std::size_t(1) << 16) ? 1 : std::size_t(std::clamp(tbb::this_task_arena::max_concurrency(), 1, 8));
   // bound[t * k + r]: run r's first voxel of part t.
   std::vector<std::size_t> bound((parts + 1) * k), written(parts);
   for (std::size_t r = 0; r < k; ++r) {
-    const Run& run = runs_[first + r];
+    const VoxelSum* v = runs[r].first;
+    const std::size_t n = runs[r].second;
     bound[r] = 0;
-    bound[parts * k + r] = run.n;
+    bound[parts * k + r] = n;
     for (std::size_t t = 1; t < parts; ++t) {
-      const std::uint64_t key = runs_[big].v[runs_[big].n * t / parts].key;
-      bound[t * k + r] = std::lower_bound(run.v.data(), run.v.data() + run.n, key,
-                                          [](const VoxelSum& v, std::uint64_t q) { return v.key < q; }) - run.v.data();
+      const std::uint64_t key = runs[big].first[runs[big].second * t / parts].key;
+      bound[t * k + r] = std::lower_bound(v, v + n, key, [](const VoxelSum& a, std::uint64_t q) { return a.key < q; }) - v;
     }
   }
   auto slot = [&](std::size_t t) {
@@ -308,21 +375,33 @@ VoxelGrid::Run VoxelGrid::mergeRuns(std::size_t first) {
   auto part = [&](std::size_t t) {
     std::vector<const VoxelSum*> x(k), e(k);
     for (std::size_t r = 0; r < k; ++r) {
-      x[r] = runs_[first + r].v.data() + bound[t * k + r];
-      e[r] = runs_[first + r].v.data() + bound[(t + 1) * k + r];
+      x[r] = runs[r].first + bound[t * k + r];
+      e[r] = runs[r].first + bound[(t + 1) * k + r];
     }
-    VoxelSum* o = out.v.data() + slot(t);
-    written[t] = mergeRanges(x.data(), e.data(), k, o) - o;
+    T* o = out + slot(t);
+    written[t] = mergeRanges(x.data(), e.data(), k, o, convert) - o;
   };
   if (parts == 1) part(0);
   else tbb::parallel_for(std::size_t(0), parts, part);
   std::size_t m = written[0];
   for (std::size_t t = 1; t < parts; ++t) {
     const std::size_t from = slot(t);
-    if (m != from) std::memmove(out.v.data() + m, out.v.data() + from, written[t] * sizeof(VoxelSum));
+    if (m != from) std::memmove(static_cast<void*>(out + m), out + from, written[t] * sizeof(T));
     m += written[t];
   }
-  out.n = m;
+  return m;
+}
+
+}  // namespace
+
+// The runs [first, end) merged into one.
+VoxelGrid::Run VoxelGrid::mergeRuns(std::size_t first) {
+  std::vector<std::pair<const VoxelSum*, std::size_t>> in;
+  std::size_t total = 0;
+  for (std::size_t r = first; r < runs_.size(); ++r) in.emplace_back(runs_[r].v.data(), runs_[r].n), total += runs_[r].n;
+  Run out;
+  out.v = takeBuffer(total);
+  out.n = mergeSortedRuns(in, out.v.data(), [](const VoxelSum& s, VoxelSum& o) { o = s; });
   return out;
 }
 
@@ -361,44 +440,26 @@ std::size_t VoxelGrid::memoryBytes() const {
   return b;
 }
 
+// The last runs are merged straight into the map voxels (no merged run first: one pass and one
+// tile-sized buffer of fresh pages fewer).
 MapVoxels VoxelGrid::take() {
   flush();
-  compact(true);
   MapVoxels out;
-  if (!runs_.empty()) {
+  const double leaf = leaf_, inv = inv_leaf_;
+  auto convert = [leaf, inv](const VoxelSum& s, MapVoxel& v) { toMapVoxel(s, leaf, inv, v); };
+  if (runs_.size() == 1) {
     const Run& run = runs_.front();
     out.resize(run.n);
-    const double leaf = leaf_, inv = inv_leaf_;
     // In parallel blocks: the voxels' pages are first touched here, by both threads.
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, run.n, 1 << 16), [&](const tbb::blocked_range<std::size_t>& range) {
-      for (std::size_t i = range.begin(); i < range.end(); ++i) {
-        const VoxelSum& s = run.v[i];
-        const std::int64_t ijk[3] = {std::int64_t((s.key >> (2 * kVoxelKeyBits)) & kFieldMask) - kVoxelKeyBias,
-                                     std::int64_t((s.key >> kVoxelKeyBits) & kFieldMask) - kVoxelKeyBias,
-                                     std::int64_t(s.key & kFieldMask) - kVoxelKeyBias};
-        const double sums[3] = {s.sx, s.sy, s.sz};
-        const double n = s.count;
-        MapVoxel& v = out[i];
-        for (int a = 0; a < 3; ++a) {
-          // The mean offset, kept inside the voxel as floor(p / leaf) sees it (float sums may round
-          // up to the leaf itself, and ijk * leaf / leaf may round below ijk).
-          double p = double(ijk[a]) * leaf + std::clamp(sums[a] / n, 0.0, leaf * (1.0 - 1e-9));
-          while (std::floor(p * inv) < double(ijk[a])) p = std::nextafter(p, INFINITY);
-          while (std::floor(p * inv) > double(ijk[a])) p = std::nextafter(p, -INFINITY);
-          v.p[a] = p;
-          v.ijk[a] = int(ijk[a]);
-        }
-        v.intensity = static_cast<float>(s.s_intensity / n);
-        v.chainage_m = static_cast<float>(s.s_chainage / n);
-        v.count = s.count;
-        v.rail = s.rail;
-        v.t_first_s = s.t_first;
-        v.t_last_s = s.t_last;
-        v.coloured = s.coloured > 0;
-        const std::uint32_t colour_sums[3] = {s.sr, s.sg, s.sb};
-        for (int c = 0; c < 3; ++c) v.rgb[c] = v.coloured ? std::uint8_t((colour_sums[c] + s.coloured / 2) / s.coloured) : 0;
-      }
+      for (std::size_t i = range.begin(); i < range.end(); ++i) convert(run.v[i], out[i]);
     });
+  } else if (runs_.size() > 1) {
+    std::vector<std::pair<const VoxelSum*, std::size_t>> in;
+    std::size_t total = 0;
+    for (const Run& r : runs_) in.emplace_back(r.v.data(), r.n), total += r.n;
+    out.resize(total);  // MapVoxel has no default values: the pages past the voxels are never touched
+    out.resize(mergeSortedRuns(in, out.data(), convert));
   }
   runs_.clear();
   spare_ = HugePageArray<VoxelSum>();

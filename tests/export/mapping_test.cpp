@@ -188,12 +188,8 @@ TEST(VoxelGrid, PartsPerThreadGiveTheSameVoxels) {
 // The sort-based grid against a plain map of sums, with chunks of 1, 7 and 2^20 points (one
 // chunk, or many runs merged): the same voxels, counts, times and rail counts, means to float
 // rounding, sorted by key.
-TEST(VoxelGrid, SortedChunksEqualAReferenceMap) {
-  std::mt19937_64 rng(17);
-  std::uniform_real_distribution<double> u(-0.3, 0.3);
-  std::vector<PointSample> pts;
-  for (int i = 0; i < 20000; ++i)  // clustered: many points a voxel, some voxels hit by one
-    pts.push_back({{u(rng), u(rng) * 0.5, u(rng) * 0.2 - 5.0}, 100.0 - 0.01 * i, float(i % 97), float(i % 13), i % 3 == 0});
+// The grid's voxels against a std::map of the same points, for several chunk sizes.
+void expectReferenceVoxels(const std::vector<PointSample>& pts) {
   struct Ref {
     double sx = 0, sy = 0, sz = 0, si = 0, sc = 0;
     std::uint32_t n = 0, rail = 0;
@@ -222,14 +218,38 @@ TEST(VoxelGrid, SortedChunksEqualAReferenceMap) {
       ASSERT_EQ(m.rail, r.rail);
       ASSERT_EQ(m.t_first_s, r.t0);
       ASSERT_EQ(m.t_last_s, r.t1);
-      ASSERT_NEAR(m.p.x(), r.sx / r.n, 1e-6);
-      ASSERT_NEAR(m.p.y(), r.sy / r.n, 1e-6);
-      ASSERT_NEAR(m.p.z(), r.sz / r.n, 1e-6);
+      const double tol = 1e-6 * std::max(1.0, m.p.cwiseAbs().maxCoeff());
+      ASSERT_NEAR(m.p.x(), r.sx / r.n, tol);
+      ASSERT_NEAR(m.p.y(), r.sy / r.n, tol);
+      ASSERT_NEAR(m.p.z(), r.sz / r.n, tol);
       ASSERT_NEAR(m.intensity, r.si / r.n, 1e-3);
       ASSERT_NEAR(m.chainage_m, r.sc / r.n, 1e-4);
       for (int a = 0; a < 3; ++a) ASSERT_EQ(std::floor(m.p[a] / 0.02), m.ijk[a]);  // inside its voxel
     }
   }
+}
+
+TEST(VoxelGrid, SortedChunksEqualAReferenceMap) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  std::vector<PointSample> pts;
+  for (int i = 0; i < 20000; ++i)  // clustered: many points a voxel, some voxels hit by one
+    pts.push_back({{u(rng), u(rng) * 0.5, u(rng) * 0.2 - 5.0}, 100.0 - 0.01 * i, float(i % 97), float(i % 13), i % 3 == 0});
+  expectReferenceVoxels(pts);
+}
+
+// A chunk whose keys vary in every bit (clusters kilometres apart on every axis: 63 key bits, so
+// key and index do not fit one sort word) takes the comparison sort, with the same voxels.
+TEST(VoxelGrid, ChunksKilometresAcrossEqualAReferenceMap) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  const double site[4][3] = {{-20000.0, 19000.0, -18000.0}, {20000.0, -20000.0, 20000.0}, {3.0, 4.0, 5.0}, {-20000.0, 19000.0, -17999.9}};
+  std::vector<PointSample> pts;
+  for (int i = 0; i < 20000; ++i) {
+    const double* c = site[i % 4];
+    pts.push_back({{c[0] + u(rng), c[1] + u(rng), c[2] + u(rng)}, 50.0 + 0.01 * (i % 777), float(i % 89), float(i % 11), i % 5 == 0});
+  }
+  expectReferenceVoxels(pts);
 }
 
 // The filters against brute force: clusters, a sparse haze and lone points, every pair's
