@@ -169,6 +169,16 @@ class Odometry(TmpCase):
         self.assertTrue(all(len(v) == n for v in diag["columns"].values()))
         sensors = diag["columns"]["fused_sensors"]
         self.assertGreaterEqual(sensors.count("imu+lio+vio") / n, 0.8)
+        # A fused setting out of range is a usage error naming it (checked once the inputs are
+        # read), and the odometry already there is left as it was.
+        before = (run / "odometry" / "frames.tum").read_bytes()
+        for bad in ("0", "-1", "nan"):
+            r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--set", "odometry.mode=fused",
+                              "--set", f"odometry.fused.initial_trust_region={bad}"])
+            self.assertEqual(r.returncode, 2, f"{bad}: {r.stderr}")
+            self.assertIn("odometry.fused.initial_trust_region", r.stderr)
+            self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+        self.assertEqual((run / "odometry" / "frames.tum").read_bytes(), before)
 
         # The camera stops halfway (trajectory time; the truth's first stamp is the run's start).
         truth = [l.split() for l in (run / "truth" / "trajectory.tum").read_text().splitlines() if l and not l.startswith("#")]
