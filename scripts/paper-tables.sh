@@ -5,15 +5,19 @@
 # with the paper's published figures beside ours, the commands and the machine.
 #
 # Usage: scripts/paper-tables.sh [--runs DIR] [--seeds "102 103 104"] [--presets "exp1-... ..."]
-#                                [--modes "lio vio fused"] [--out docs/RESULTS.md] [--no-build] [--prune]
+#                                [--modes "lio vio fused"] [--out docs/RESULTS.md] [--records DIR]
+#                                [--no-build] [--prune]
 #                                [-- extra metroloc-simulate --set flags, e.g. --set duration_scale=0.1]
 # A full run takes hours (exp3-long-run is 5.2 km). It resumes: a stage whose manifest.json exists is
 # not rerun. A mode the odometry does not have (or that fails) is skipped with a note in the tables.
 # --prune: once every mode of a seed has run, its recording (input/recording.bag) and ingested LiDAR
 # (ingest/lidar.bin) are deleted, manifests kept: exp3-long-run takes 24 GB a seed while it runs.
 # A pruned seed is not run again (its results stay); delete its folder to redo it.
-# Relative --runs, --out and METROLOC_BUILD_DIR are taken from the directory it is called from;
-# the defaults are in the source tree.
+# --records DIR (default: results/ beside --out, so docs/results/): each run's figures are kept there
+# as one small JSON record (scripts/paper_tables.py), and a run whose folder is gone is taken from its
+# record, so the tables can be completed over several sessions; commit the records with the tables.
+# Relative --runs, --out, --records and METROLOC_BUILD_DIR are taken from the directory it is called
+# from; the defaults are in the source tree.
 set -euo pipefail
 CALLER_DIR=$PWD
 cd "$(dirname "$0")/.."
@@ -25,6 +29,7 @@ SEEDS="102 103 104"
 PRESETS="exp1-crossover-station exp2-structured-tunnel exp3-long-run"
 MODES="lio vio fused"
 OUT=docs/RESULTS.md
+RECORDS=
 BUILD=1
 PRUNE=0
 SIM_EXTRA=()
@@ -35,12 +40,14 @@ while [ $# -gt 0 ]; do
     --presets) PRESETS=$2; shift 2 ;;
     --modes) MODES=$2; shift 2 ;;
     --out) OUT=$(fromCaller "$2"); shift 2 ;;
+    --records) RECORDS=$(fromCaller "$2"); shift 2 ;;
     --no-build) BUILD=0; shift ;;
     --prune) PRUNE=1; shift ;;
     --) shift; SIM_EXTRA=("$@"); break ;;
     *) echo "paper-tables: unknown option $1 (see the header of $0)" >&2; exit 2 ;;
   esac
 done
+RECORDS=${RECORDS:-$(dirname "$OUT")/results}
 BUILD_DIR=${METROLOC_BUILD_DIR:+$(fromCaller "$METROLOC_BUILD_DIR")}
 BUILD_DIR=${BUILD_DIR:-build}
 case "$BUILD_DIR" in /*) BIN=$BUILD_DIR/bin ;; *) BIN=$PWD/$BUILD_DIR/bin ;; esac
@@ -105,5 +112,5 @@ for preset in $PRESETS; do
 done
 
 /usr/bin/python3 scripts/paper_tables.py --runs "$RUNS" --seeds "$SEEDS" --presets "$PRESETS" --modes "$MODES" \
-  --commands "$LOG" --invocation "$INVOCATION" --out "$OUT"
-echo "paper-tables: wrote $OUT"
+  --commands "$LOG" --invocation "$INVOCATION" --out "$OUT" --records "$RECORDS"
+echo "paper-tables: wrote $OUT (records in $RECORDS)"

@@ -5,7 +5,13 @@ Table III (mean time per submodule), mean and spread over the seeds, beside the 
 
 Every figure comes from a run's evaluate/report.json, odometry/diagnostics.json,
 odometry/vio_diagnostics.json, refine/report.json or manifest.json; a run that is missing or failed
-is counted as missing (n below the number of seeds), never filled in."""
+is counted as missing (n below the number of seeds), never filled in.
+
+With --records DIR, each run's figures are also kept as one small JSON record,
+DIR/<preset>-<seed>-<mode>.json (the figures above, the revisions of the binaries that made them and
+the commands), and a run whose folder is gone is taken from its record: the tables can then be
+completed over several sessions, a preset or a seed at a time, after the runs (gigabytes) are
+deleted. The records say which binaries made them, and so do the tables."""
 import argparse
 import json
 import os
@@ -52,17 +58,76 @@ def stat(values, spec="{:.3f}"):
     return f"{spec.format(statistics.mean(v))} ± {spec.format(statistics.stdev(v))} (n={len(v)})"
 
 
-def revisions(runs, presets, seeds, modes):
-    """The git revisions of the stage binaries that made the runs (their manifests), not of the tree now."""
+def run_revisions(run):
+    """The git revisions of the stage binaries that made a run (their manifests), not of the tree now."""
     revs = set()
+    for stage in ("odometry", "refine", "evaluate"):
+        rev = dig(load(run / stage / "manifest.json"), "tool", "git_revision")
+        if rev:
+            revs.add(rev)
+    return sorted(revs)
+
+
+def run_record(run, preset, seed, mode, log_lines):
+    """The figures the tables take from one run folder (preset-seed/mode), as a record."""
+    rec = {"preset": preset, "seed": seed, "mode": mode, "error": None, "refine_error": None}
+    base = str(run.parent)
+    rec["commands"] = [l for l in log_lines if f"--run {base} " in l + " " or f"--run {base}/{mode} " in l + " "]
+    rec["revisions"] = run_revisions(run)
+    ev = load(run / "evaluate" / "report.json")
+    if ev is None:
+        rec["error"] = last_error(run, "odometry") or last_error(run, "evaluate") or "not run"
+        return rec
+    # VIO alone makes no LiDAR features, which the refinement needs: not refined, said once in the tables.
+    if mode != "vio" and not (run / "refine" / "manifest.json").is_file():
+        rec["refine_error"] = last_error(run, "refine") or "not run"
+    al = dig(ev, "trajectories", "odometry_frames", "against_truth", "se3_aligned", "ape")
+    rec["ate_m"] = dig(al, "rmse")
+    rec["rot_deg"] = dig(al, "rotation_deg", "rmse")
+    rec["refined_m"] = dig(ev, "trajectories", "refine", "against_truth", "georeferenced", "ape", "rmse")
+    d = load(run / "odometry" / "diagnostics.json")
+    rec["lio_steps_ms"] = {k: statistics.mean(dig(d, "columns", k)) for k in LIO_STEPS if dig(d, "columns", k)}
+    # The IMU odometry update (fused mode): the median over the LiDAR frames (wall, ms), as a run
+    # paused for a while (SIGSTOP) would make a mean meaningless.
+    col = dig(d, "columns", "fused_time_ms")
+    rec["imu_update_ms"] = statistics.median(col) if mode == "fused" and col else None
+    v = load(run / "odometry" / "vio_diagnostics.json")
+    rec["vio_steps_ms"] = {k: statistics.mean(dig(v, "columns", k)) for k in VIO_STEPS if dig(v, "columns", k)}
+    rec["refine_wall_s"] = dig(load(run / "refine" / "manifest.json"), "wall_s")
+    # The odometry stage's CPU time per LiDAR frame and against the recording's length: what the
+    # machine's load does not inflate (the per-step columns are wall times).
+    om = load(run / "odometry" / "manifest.json")
+    t = dig(d, "columns", "t_s") or dig(v, "columns", "t_s")
+    frames = len(dig(d, "columns", "t_s") or []) or dig(om, "counts", "frames")
+    cpu = dig(om, "cpu_s")
+    if mode == "vio":  # VIO alone has no LiDAR frames: per image
+        frames = len(dig(v, "columns", "t_s") or [])
+    rec["cpu_frame_ms"] = 1000.0 * cpu / frames if isinstance(cpu, (int, float)) and frames else None
+    rec["realtime"] = (t[-1] - t[0]) / cpu if isinstance(cpu, (int, float)) and t and len(t) > 1 and cpu > 0 else None
+    return rec
+
+
+def records_for(runs, presets, seeds, modes, log_lines, keep):
+    """A record for every preset, seed and mode: from its run folder when there is one (and then
+    kept in `keep`), else from `keep`, else a record of a run not made."""
+    out = {}
     for preset in presets:
         for seed in seeds:
             for mode in modes:
-                for stage in ("odometry", "refine", "evaluate"):
-                    rev = dig(load(runs / f"{preset}-{seed}" / mode / stage / "manifest.json"), "tool", "git_revision")
-                    if rev:
-                        revs.add(rev)
-    return ", ".join(sorted(revs)) or "unknown"
+                run = runs / f"{preset}-{seed}" / mode
+                name = f"{preset}-{seed}-{mode}.json"
+                if run.is_dir():
+                    rec = run_record(run, preset, seed, mode, log_lines)
+                    if keep is not None and rec["error"] != "not run":
+                        keep.mkdir(parents=True, exist_ok=True)
+                        (keep / name).write_text(json.dumps(rec, indent=1, sort_keys=True) + "\n")
+                elif keep is not None and (keep / name).is_file():
+                    rec = json.loads((keep / name).read_text())
+                else:
+                    rec = {"preset": preset, "seed": seed, "mode": mode, "error": "not run", "refine_error": None,
+                           "commands": [], "revisions": []}
+                out[(preset, seed, mode)] = rec
+    return out
 
 
 def machine(revs):
@@ -88,11 +153,14 @@ def main():
     ap.add_argument("--commands", required=True, help="the log of the commands that made the runs")
     ap.add_argument("--invocation", default="scripts/paper-tables.sh")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--records", help="keep each run's figures here as a JSON record, and take runs no longer on disk from it")
     ap.add_argument("--notes", default=str(Path(__file__).resolve().parent.parent / "docs" / "RESULTS-notes.md"),
                     help="markdown put after the comparison with the paper: why the shortfalls (default docs/RESULTS-notes.md)")
     a = ap.parse_args()
     runs, seeds, presets, modes = Path(a.runs), a.seeds.split(), a.presets.split(), a.modes.split()
 
+    log_lines = Path(a.commands).read_text().splitlines() if Path(a.commands).is_file() else []
+    records = records_for(runs, presets, seeds, modes, log_lines, Path(a.records) if a.records else None)
     notes, t2, t3, against = [], [], [], []
     for preset in presets:
         for mode in modes:
@@ -100,46 +168,25 @@ def main():
             cpu_frame, realtime, imu_update = [], [], []
             missing = []
             for seed in seeds:
-                run = runs / f"{preset}-{seed}" / mode
-                ev = load(run / "evaluate" / "report.json")
-                if ev is None:
-                    missing.append(f"seed {seed}: {last_error(run, 'odometry') or last_error(run, 'evaluate') or 'not run'}")
+                rec = records[(preset, seed, mode)]
+                if rec["error"] is not None:
+                    missing.append(f"seed {seed}: {rec['error']}")
                     continue
-                # VIO alone makes no LiDAR features, which the refinement needs: not refined, said once below.
-                if mode != "vio" and not (run / "refine" / "manifest.json").is_file():
-                    missing.append(f"seed {seed}, refine: {last_error(run, 'refine') or 'not run'}")
-                al = dig(ev, "trajectories", "odometry_frames", "against_truth", "se3_aligned", "ape")
-                ate.append(dig(al, "rmse"))
-                rot.append(dig(al, "rotation_deg", "rmse"))
-                ref.append(dig(ev, "trajectories", "refine", "against_truth", "georeferenced", "ape", "rmse"))
-                d = load(run / "odometry" / "diagnostics.json")
+                if rec["refine_error"] is not None:
+                    missing.append(f"seed {seed}, refine: {rec['refine_error']}")
+                ate.append(rec["ate_m"])
+                rot.append(rec["rot_deg"])
+                ref.append(rec["refined_m"])
                 for k in LIO_STEPS:
-                    col = dig(d, "columns", k)
-                    if col:
-                        lio[k].append(statistics.mean(col))
-                # The IMU odometry update (fused mode): the median over the LiDAR frames (wall, ms), as
-                # a run paused for a while (SIGSTOP) would make a mean meaningless.
-                col = dig(d, "columns", "fused_time_ms")
-                if mode == "fused" and col:
-                    imu_update.append(statistics.median(col))
-                v = load(run / "odometry" / "vio_diagnostics.json")
+                    if k in rec["lio_steps_ms"]:
+                        lio[k].append(rec["lio_steps_ms"][k])
                 for k in VIO_STEPS:
-                    col = dig(v, "columns", k)
-                    if col:
-                        vio[k].append(statistics.mean(col))
-                refine_s.append(dig(load(run / "refine" / "manifest.json"), "wall_s"))
-                # The odometry stage's CPU time per LiDAR frame and against the recording's length:
-                # what the machine's load does not inflate (the per-step columns are wall times).
-                om = load(run / "odometry" / "manifest.json")
-                t = dig(d, "columns", "t_s") or dig(v, "columns", "t_s")
-                frames = len(dig(d, "columns", "t_s") or []) or dig(om, "counts", "frames")
-                cpu = dig(om, "cpu_s")
-                if mode == "vio":  # VIO alone has no LiDAR frames: per image
-                    frames = len(dig(v, "columns", "t_s") or [])
-                if isinstance(cpu, (int, float)) and frames:
-                    cpu_frame.append(1000.0 * cpu / frames)
-                if isinstance(cpu, (int, float)) and t and len(t) > 1 and cpu > 0:
-                    realtime.append((t[-1] - t[0]) / cpu)
+                    if k in rec["vio_steps_ms"]:
+                        vio[k].append(rec["vio_steps_ms"][k])
+                for dst, key in ((imu_update, "imu_update_ms"), (refine_s, "refine_wall_s"), (cpu_frame, "cpu_frame_ms"),
+                                 (realtime, "realtime")):
+                    if rec[key] is not None:
+                        dst.append(rec[key])
             if missing:
                 notes.append(f"{preset}, {mode}: " + "; ".join(missing))
             paper = PAPER_ATE_M.get((preset, mode))
@@ -175,7 +222,13 @@ def main():
     def table(head, rows):
         return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + ["| " + " | ".join(r) + " |" for r in rows])
 
-    commands = Path(a.commands).read_text().strip() if Path(a.commands).is_file() else ""
+    # The commands: the log's, and those of the runs taken from their records (their folders gone).
+    commands = "\n".join(log_lines).strip()
+    kept = [l for r in records.values() for l in r["commands"] if l not in log_lines]
+    if kept:
+        commands = "\n".join(["# from the records in " + a.records + " (runs no longer on disk):", *dict.fromkeys(kept),
+                               *([commands] if commands else [])])
+    revs = ", ".join(sorted({v for r in records.values() for v in r["revisions"]})) or "unknown"
     md = [
         "# Results: the paper's Tables II and III on the simulator",
         "",
@@ -184,7 +237,7 @@ def main():
         f"{', '.join(f'`{m}`' for m in modes)}, `metroloc-refine` after each, `metroloc-evaluate --run`. "
         "Mean ± sample standard deviation over the seeds (n: the seeds that completed), not the best seed.",
         "",
-        f"Machine: {machine(revisions(runs, presets, seeds, modes))}.",
+        f"Machine: {machine(revs)}.",
         "",
         "## Table II: ATE",
         "",

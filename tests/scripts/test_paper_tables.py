@@ -40,10 +40,11 @@ def make_mode(run: Path, ate_m, refined_m, cpu_s, frames=10, lio_ms=30.0, vio=Fa
 
 
 class PaperTables(TmpCase):
-    def tables(self, runs: Path, notes: Path):
+    def tables(self, runs: Path, notes: Path, extra=(), commands=None):
         out = self.tmp / "RESULTS.md"
         r = subprocess.run(["/usr/bin/python3", SCRIPT, "--runs", runs, "--seeds", "1 2 3", "--presets", "exp1-crossover-station",
-                            "--modes", "lio vio fused", "--commands", self.tmp / "none.log", "--out", out, "--notes", notes],
+                            "--modes", "lio vio fused", "--commands", commands or self.tmp / "none.log", "--out", out,
+                            "--notes", notes, *extra],
                            capture_output=True, text=True, timeout=60)
         self.assertEqual(r.returncode, 0, r.stderr)
         return out.read_text()
@@ -87,6 +88,48 @@ class PaperTables(TmpCase):
         self.assertIn("A note.", md)
         self.assertIn("abc123", md)
 
+    def test_records_outlive_the_runs(self):
+        """With --records, every run's figures are kept; with the run folders deleted, the same
+        tables come from the records, and a seed run later joins them."""
+        runs, records = self.tmp / "runs", self.tmp / "records"
+        for seed, ate in ((1, 0.1), (2, 0.2)):
+            make_mode(runs / f"exp1-crossover-station-{seed}" / "lio", ate, ate / 2, cpu_s=0.3)
+        (runs / "exp1-crossover-station-2" / "fused").mkdir(parents=True)
+        (runs / "exp1-crossover-station-2" / "fused" / "odometry.stderr").write_text("metroloc-odometry: error: boom\n")
+        log = self.tmp / "commands.log"
+        log.write_text(f"# 2026-12-21T00:00:00Z scripts/paper-tables.sh\n"
+                       f"metroloc-simulate --scenario exp1-crossover-station --seed 1 --run {runs}/exp1-crossover-station-1 --quiet\n"
+                       f"metroloc-odometry --run {runs}/exp1-crossover-station-1/lio --quiet --set odometry.mode=lio\n"
+                       f"metroloc-odometry --run {runs}/exp1-crossover-station-2/lio --quiet --set odometry.mode=lio\n")
+        notes = self.tmp / "notes.md"
+        notes.write_text("")
+        tables = lambda md: md[md.index("## Table II"):md.index("## Commands")]
+        first = self.tables(runs, notes, ("--records", records), commands=log)
+        self.assertIn("| exp1-crossover-station | MetroLIO | 0.150 ± 0.071 (n=2) |", first)
+        # One record a run folder there was: two LIO runs and the failed fused one, not the runs never made.
+        self.assertEqual(sorted(p.name for p in records.iterdir()),
+                         ["exp1-crossover-station-1-lio.json", "exp1-crossover-station-2-fused.json", "exp1-crossover-station-2-lio.json"])
+        rec = json.loads((records / "exp1-crossover-station-1-lio.json").read_text())
+        self.assertEqual(rec["ate_m"], 0.1)
+        self.assertEqual(rec["revisions"], ["abc123"])
+        self.assertEqual(len(rec["commands"]), 2)  # the seed's simulation and its own odometry, not seed 2's
+        self.assertIn("boom", json.loads((records / "exp1-crossover-station-2-fused.json").read_text())["error"])
+        # The runs deleted: the same tables, from the records, and their commands.
+        import shutil
+        shutil.rmtree(runs)
+        runs.mkdir()
+        second = self.tables(runs, notes, ("--records", records), commands=self.tmp / "none.log")
+        self.assertEqual(tables(second), tables(first))
+        self.assertIn(f"--run {runs}/exp1-crossover-station-2/lio", second[second.index("## Commands"):])
+        self.assertIn("abc123", second)
+        # A third seed run in another session joins the kept two.
+        make_mode(runs / "exp1-crossover-station-3" / "lio", 0.3, 0.15, cpu_s=0.3)
+        third = self.tables(runs, notes, ("--records", records))
+        self.assertIn("| exp1-crossover-station | MetroLIO | 0.200 ± 0.100 (n=3) |", third)
+        # Without --records nothing is kept and the gone runs are missing.
+        alone = self.tables(runs, notes)
+        self.assertIn("| exp1-crossover-station | MetroLIO | 0.300 (n=1) |", alone)
+
     def test_script_takes_relative_paths_from_the_callers_directory(self):
         # Every seed pruned: paper-tables.sh runs no stage and only writes the tables, from a
         # directory outside the source tree, with relative --runs and --out.
@@ -102,6 +145,8 @@ class PaperTables(TmpCase):
         self.assertIn("| exp1-crossover-station | MetroLIO | 0.200 ± 0.100 (n=3) |", md)
         self.assertTrue((runs / "commands.log").is_file())
         self.assertFalse((SOURCE / "runs" / "out").exists())
+        # The records beside the tables by default.
+        self.assertEqual(len(list((self.tmp / "work" / "out" / "results").glob("exp1-crossover-station-*-lio.json"))), 3)
 
 
 if __name__ == "__main__":
