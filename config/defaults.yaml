@@ -163,7 +163,7 @@ odometry:
     window_states: 10
     max_iterations: 6
     # Levenberg-Marquardt's first trust region (Ceres's default 1e4 takes five or six damped
-    # steps where one Gauss-Newton step is right; whether that costs accuracy is being measured,
+    # steps where one Gauss-Newton step is right; over twelve seeds 1e10 is also the more accurate,
     # docs/BENCHMARKS.md "The IMU odometry update").
     initial_trust_region: 1.0e10
     lio_relative_variance_share: 0.01

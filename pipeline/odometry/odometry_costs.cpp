@@ -23,7 +23,7 @@ ceres::CostFunction* makePosePriorCost(const Eigen::Isometry3d& T0, const Eigen:
 ceres::CostFunction* makeStatePriorCost(const StatePrior& prior) { return StatePriorFactor::Create(prior); }
 
 ceres::CostFunction* makeRelativePoseCost(const Eigen::Isometry3d& T_i_j, const Eigen::Matrix<double, 6, 6>& S) {
-  return RelativePoseFactor::Create(T_i_j, S);
+  return RelativePoseCost::Create(T_i_j, S);
 }
 
 }  // namespace metroloc::odometry
