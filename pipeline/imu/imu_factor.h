@@ -80,6 +80,116 @@ class ImuFactor {
   Eigen::Matrix<double, 15, 15> sqrtInfo_;
 };
 
+// The same residual with analytic Jacobians (the estimators' windows and the refinement evaluate
+// thousands a second; autodiff with Jets of 32 is a large share of the fused mode's IMU odometry
+// update). ImuFactor stays its reference (tests/imu), and for now the one the estimators use
+// (makeImuCost): wired in, ImuCost made the IMU odometry update 30 % faster and passed the fused
+// and refine tests, but the LIO on the CI's demo seed 201 went from 0.017 m to 1.6 m with NaN
+// pose priors, which is not explained yet (docs/BENCHMARKS.md, "Analytic Jacobians for the IMU
+// factor"). Not to be used until it is. Derived for a rotation vector phi perturbing
+// a pose on the left (R <- Exp(phi) R), with d_p = p_j - p_i - v_i dt - g dt^2 / 2, d_v = v_j - v_i
+// - g dt, r = gamma^-1 q_i^-1 q_j = A q_j (sign as in the residual), c = dR_dbg dbg:
+//   r_p: -R_i^T (p_i), R_i^T [d_p]x (phi_i), R_i^T (p_j), -R_i^T dt (v_i), -dP_dba, -dP_dbg;
+//   r_v: R_i^T [d_v]x (phi_i), -R_i^T (v_i), R_i^T (v_j), -dV_dba, -dV_dbg;
+//   r_theta: -(w I - [v]x) R_A (phi_i), (w I - [v]x) R_A (phi_j),
+//            -(w I - [v]x) Exp(c)^T J_r(-c) dR_dbg (bg_i);
+//   r_ba, r_bg: -I (i), I (j);
+// each quaternion's four columns are 2 J_phi P^T, P = [w I - [v]x; -v^T] the Jacobian of Ceres's
+// EigenQuaternionManifold there (as for odometry::RelativePoseCost).
+class ImuCost final : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
+ public:
+  ImuCost(const ImuPreintegrator* pre, const Eigen::Vector3d& g_world) : factor_(pre, g_world), pre_(pre), g_(g_world) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    using Eigen::Matrix3d;
+    using Eigen::Vector3d;
+    const double *pose_i = parameters[0], *sb_i = parameters[1], *pose_j = parameters[2], *sb_j = parameters[3];
+    if (!factor_(pose_i, sb_i, pose_j, sb_j, residuals)) return false;
+    if (!jacobians) return true;
+    const Eigen::Map<const Vector3d> pi(pose_i), pj(pose_j), vi(sb_i), vj(sb_j), bgi(sb_i + 6);
+    const Eigen::Map<const Eigen::Quaterniond> qi(pose_i + 3), qj(pose_j + 3);
+    const double dt = pre_->dt_s();
+    const Vector3d c = pre_->dR_dbg() * (bgi - pre_->gyroBias());
+    const Eigen::Quaterniond expc(Eigen::AngleAxisd(c.norm(), c.norm() > 0 ? Vector3d(c / c.norm()) : Vector3d::UnitX()));
+    const Eigen::Quaterniond gamma = Eigen::Quaterniond(pre_->deltaR()) * expc;
+    const Eigen::Quaterniond A = gamma.conjugate() * qi.conjugate();
+    Eigen::Quaterniond r = A * qj;
+    if (r.w() < 0.0) r.coeffs() = -r.coeffs();
+    const Matrix3d RiT = qi.toRotationMatrix().transpose();
+    const Vector3d d_p = pj - pi - vi * dt - 0.5 * g_ * dt * dt, d_v = vj - vi - g_ * dt;
+    const Matrix3d W = r.w() * Matrix3d::Identity() - skew(r.vec());
+    const Matrix3d D = W * A.toRotationMatrix();
+    const auto& sqrtInfo = factor_.sqrtInformation();
+    // A pose block's Jacobian from its position and rotation-vector parts.
+    auto poseBlock = [&](int b, const Eigen::Matrix<double, 15, 3>& Jp, const Eigen::Matrix<double, 15, 3>& Jphi) {
+      const double* q = parameters[b] + 3;
+      const Vector3d v(q[0], q[1], q[2]);
+      Eigen::Matrix<double, 4, 3> P;
+      P.topRows<3>() = q[3] * Matrix3d::Identity() - skew(v);
+      P.row(3) = -v.transpose();
+      Eigen::Map<Eigen::Matrix<double, 15, 7, Eigen::RowMajor>> J(jacobians[b]);
+      J.leftCols<3>() = sqrtInfo * Jp;
+      J.rightCols<4>() = sqrtInfo * (2.0 * Jphi * P.transpose());
+    };
+    if (jacobians[0]) {
+      Eigen::Matrix<double, 15, 3> Jp = Eigen::Matrix<double, 15, 3>::Zero(), Jphi = Eigen::Matrix<double, 15, 3>::Zero();
+      Jp.block<3, 3>(0, 0) = -RiT;
+      Jphi.block<3, 3>(0, 0) = RiT * skew(d_p);
+      Jphi.block<3, 3>(3, 0) = RiT * skew(d_v);
+      Jphi.block<3, 3>(6, 0) = -D;
+      poseBlock(0, Jp, Jphi);
+    }
+    if (jacobians[2]) {
+      Eigen::Matrix<double, 15, 3> Jp = Eigen::Matrix<double, 15, 3>::Zero(), Jphi = Eigen::Matrix<double, 15, 3>::Zero();
+      Jp.block<3, 3>(0, 0) = RiT;
+      Jphi.block<3, 3>(6, 0) = D;
+      poseBlock(2, Jp, Jphi);
+    }
+    if (jacobians[1]) {
+      Eigen::Matrix<double, 15, 9> J = Eigen::Matrix<double, 15, 9>::Zero();
+      J.block<3, 3>(0, 0) = -RiT * dt;
+      J.block<3, 3>(0, 3) = -pre_->dP_dba();
+      J.block<3, 3>(0, 6) = -pre_->dP_dbg();
+      J.block<3, 3>(3, 0) = -RiT;
+      J.block<3, 3>(3, 3) = -pre_->dV_dba();
+      J.block<3, 3>(3, 6) = -pre_->dV_dbg();
+      J.block<3, 3>(6, 6) = -W * expc.toRotationMatrix().transpose() * rightJacobian(-c) * pre_->dR_dbg();
+      J.block<3, 3>(9, 3) = -Matrix3d::Identity();
+      J.block<3, 3>(12, 6) = -Matrix3d::Identity();
+      Eigen::Map<Eigen::Matrix<double, 15, 9, Eigen::RowMajor>> out(jacobians[1]);
+      out = sqrtInfo * J;
+    }
+    if (jacobians[3]) {
+      Eigen::Matrix<double, 15, 9> J = Eigen::Matrix<double, 15, 9>::Zero();
+      J.block<3, 3>(3, 0) = RiT;
+      J.block<3, 3>(9, 3) = Matrix3d::Identity();
+      J.block<3, 3>(12, 6) = Matrix3d::Identity();
+      Eigen::Map<Eigen::Matrix<double, 15, 9, Eigen::RowMajor>> out(jacobians[3]);
+      out = sqrtInfo * J;
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const ImuPreintegrator* pre, const Eigen::Vector3d& g_world) { return new ImuCost(pre, g_world); }
+
+ private:
+  static Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+    Eigen::Matrix3d m;
+    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return m;
+  }
+  // SO(3)'s right Jacobian: Exp(a + d) = Exp(a) Exp(J_r(a) d) to first order.
+  static Eigen::Matrix3d rightJacobian(const Eigen::Vector3d& a) {
+    const double t = a.norm();
+    const Eigen::Matrix3d K = skew(a);
+    if (t < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * K;
+    return Eigen::Matrix3d::Identity() - (1.0 - std::cos(t)) / (t * t) * K + (t - std::sin(t)) / (t * t * t) * K * K;
+  }
+  ImuFactor factor_;
+  const ImuPreintegrator* pre_;
+  Eigen::Vector3d g_;
+};
+
 // The manifold of a pose block [p, q(x y z w)].
 inline ceres::Manifold* makePoseManifold() {
   return new ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::EigenQuaternionManifold>{};

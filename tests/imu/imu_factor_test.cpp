@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <random>
+
 #include "geometry/so3.h"
 #include "imu/imu_fixture.h"
 
@@ -84,6 +87,61 @@ TEST(ImuFactor, AutodiffJacobiansMatchNumericDifferentiation) {
   for (int b = 0; b < 4; ++b)
     for (int k = 0; k < 15 * sizes[b]; ++k)
       EXPECT_NEAR(ja[b][k], jn[b][k], 1e-5 * std::max(1.0, std::abs(jn[b][k]))) << "block " << b << " entry " << k;
+}
+
+// The analytic Jacobians (ImuCost) against the autodiff factor on the pose manifold (Ceres's
+// quaternion tangent) and in the speed-bias blocks, at the truth and off it: disturbed poses and
+// velocities, biases far from the linearisation point (a gyro bias change of 0.02 rad/s makes the
+// correction's rotation large enough for its right Jacobian to matter), quaternions of either sign.
+TEST(ImuCost, AnalyticJacobiansMatchTheAutodiffFactor) {
+  const ImuRun run;
+  const ceres::EigenQuaternionManifold quaternion;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    const double t0 = 20.0 + 0.7 * trial;
+    ImuPreintegrator pre(Eigen::Vector3d(0.01, -0.02, 0.005), Eigen::Vector3d(0.001, 0.0, -0.002), ImuNoise{});
+    for (const auto& m : run.readings(t0, t0 + 1.0)) pre.integrate(m);
+    States s = truthStates(run, t0, t0 + 1.0);
+    if (trial > 0) {
+      for (double* pose : {s.pose_i, s.pose_j}) {
+        for (int k = 0; k < 3; ++k) pose[k] += 0.2 * n(rng);
+        Eigen::Map<Eigen::Quaterniond> q(pose + 3);
+        q = Eigen::Quaterniond(Eigen::AngleAxisd(0.05 * n(rng), Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized())) * q;
+        if (trial % 3 == 0) q.coeffs() = -q.coeffs();
+      }
+      for (double* sb : {s.sb_i, s.sb_j}) {
+        for (int k = 0; k < 3; ++k) sb[k] += 0.3 * n(rng);
+        for (int k = 3; k < 6; ++k) sb[k] += 0.05 * n(rng);
+        for (int k = 6; k < 9; ++k) sb[k] += 0.02 * n(rng);
+      }
+    }
+    std::unique_ptr<ceres::CostFunction> ad(ImuFactor::Create(&pre, run.g)), an(ImuCost::Create(&pre, run.g));
+    double* params[4] = {s.pose_i, s.sb_i, s.pose_j, s.sb_j};
+    const int sizes[4] = {7, 9, 7, 9};
+    using Jac = Eigen::Matrix<double, 15, Eigen::Dynamic, Eigen::RowMajor>;
+    std::vector<Jac> Ja(4), Jd(4);
+    double *pa[4], *pd[4];
+    for (int b = 0; b < 4; ++b) {
+      Ja[b].resize(15, sizes[b]), Jd[b].resize(15, sizes[b]);
+      pa[b] = Ja[b].data(), pd[b] = Jd[b].data();
+    }
+    Eigen::Matrix<double, 15, 1> ra, rd;
+    ASSERT_TRUE(an->Evaluate(params, ra.data(), pa));
+    ASSERT_TRUE(ad->Evaluate(params, rd.data(), pd));
+    EXPECT_LT((ra - rd).norm(), 1e-9 * (1.0 + rd.norm())) << trial;
+    for (int b = 0; b < 4; ++b) {
+      if (sizes[b] == 9) {
+        EXPECT_LT((Ja[b] - Jd[b]).norm(), 1e-7 * (1.0 + Jd[b].norm())) << "trial " << trial << " block " << b;
+        continue;
+      }
+      Eigen::Matrix<double, 4, 3, Eigen::RowMajor> P;
+      ASSERT_TRUE(quaternion.PlusJacobian(params[b] + 3, P.data()));
+      EXPECT_LT((Ja[b].leftCols(3) - Jd[b].leftCols(3)).norm(), 1e-7 * (1.0 + Jd[b].norm())) << "trial " << trial << " block " << b;
+      const Eigen::MatrixXd Ta = Ja[b].rightCols(4) * P, Td = Jd[b].rightCols(4) * P;
+      EXPECT_LT((Ta - Td).norm(), 1e-7 * (1.0 + Td.norm())) << "trial " << trial << " block " << b;
+    }
+  }
 }
 
 // With the start fixed, a solve recovers the end state from a disturbed guess.
