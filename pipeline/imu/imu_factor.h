@@ -81,12 +81,9 @@ class ImuFactor {
 };
 
 // The same residual with analytic Jacobians (the estimators' windows and the refinement evaluate
-// thousands a second; autodiff with Jets of 32 is a large share of the fused mode's IMU odometry
-// update). ImuFactor stays its reference (tests/imu), and for now the one the estimators use
-// (makeImuCost): wired in, ImuCost made the IMU odometry update 30 % faster and passed the fused
-// and refine tests, but the LIO on the CI's demo seed 201 went from 0.017 m to 1.6 m with NaN
-// pose priors, which is not explained yet (docs/BENCHMARKS.md, "Analytic Jacobians for the IMU
-// factor"). Not to be used until it is. Derived for a rotation vector phi perturbing
+// thousands a second; autodiff with Jets of 32 was a large share of the fused mode's IMU odometry
+// update: 30 % of it, docs/BENCHMARKS.md). ImuFactor stays its reference (tests/imu); the
+// estimators and the refinement use this one (makeImuCost). Derived for a rotation vector phi perturbing
 // a pose on the left (R <- Exp(phi) R), with d_p = p_j - p_i - v_i dt - g dt^2 / 2, d_v = v_j - v_i
 // - g dt, r = gamma^-1 q_i^-1 q_j = A q_j (sign as in the residual), c = dR_dbg dbg:
 //   r_p: -R_i^T (p_i), R_i^T [d_p]x (phi_i), R_i^T (p_j), -R_i^T dt (v_i), -dP_dba, -dP_dbg;

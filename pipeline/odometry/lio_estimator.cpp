@@ -296,7 +296,14 @@ struct LioEstimator::Impl {
       }
       for (int i = 0; i < 2; ++i)
         for (int j = 0; j < 2; ++j) C(i, j) = Hc(drop[i], drop[j]);
-      const Eigen::Matrix4d S = A - B * (C + 1e-12 * Eigen::Matrix2d::Identity()).inverse() * B.transpose();
+      // C's pseudo-inverse: with the weak directions removed, roll and pitch may carry nothing
+      // (C singular: a plain inverse of C + 1e-12 I gave inf and NaN information, seen on a frame
+      // with one line and no planes).
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> ec(0.5 * (C + C.transpose()));
+      const double tol = 1e-12 * std::max(1.0, ec.eigenvalues().cwiseAbs().maxCoeff());
+      const Eigen::Vector2d ci = (ec.eigenvalues().array() > tol).select(ec.eigenvalues().cwiseInverse(), 0.0);
+      const Eigen::Matrix2d Cinv = ec.eigenvectors() * ci.asDiagonal() * ec.eigenvectors().transpose();
+      const Eigen::Matrix4d S = A - B * Cinv * B.transpose();
       Hc.setZero();
       for (int i = 0; i < 4; ++i)
         for (int j = 0; j < 4; ++j) Hc(keep[i], keep[j]) = S(i, j);
