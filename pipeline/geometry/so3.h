@@ -35,6 +35,18 @@ inline Eigen::Matrix3d rightJacobianSO3(const Eigen::Vector3d& phi) {
   return Eigen::Matrix3d::Identity() - (1.0 - std::cos(a)) / a2 * H + (a - std::sin(a)) / (a2 * a) * H * H;
 }
 
+// The 4x3 derivative, at delta = 0, of the coefficients (x, y, z, w: Eigen's order) of
+// [cos|delta|, sin|delta| delta / |delta|] * q: Ceres's EigenQuaternionManifold's PlusJacobian at q,
+// [w I - [v]x; -v^T], orthonormal columns for a unit q. Its tangent delta is half the rotation
+// vector of a left (world-frame) perturbation, so the rotation-vector Jacobian is half of it.
+inline Eigen::Matrix<double, 4, 3> quaternionPlusJacobian(const double* q_xyzw) {
+  const Eigen::Vector3d v(q_xyzw[0], q_xyzw[1], q_xyzw[2]);
+  Eigen::Matrix<double, 4, 3> P;
+  P.topRows<3>() = q_xyzw[3] * Eigen::Matrix3d::Identity() - hat(v);
+  P.row(3) = -v.transpose();
+  return P;
+}
+
 // Rotations about one axis, angle in radians.
 inline Eigen::Matrix3d rotX(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
 inline Eigen::Matrix3d rotY(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }

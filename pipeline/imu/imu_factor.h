@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
+#include "geometry/so3.h"
 #include "imu/imu_preintegrator.h"
 
 namespace metroloc::imu {
@@ -91,8 +92,8 @@ class ImuFactor {
 //   r_theta: -(w I - [v]x) R_A (phi_i), (w I - [v]x) R_A (phi_j),
 //            -(w I - [v]x) Exp(c)^T J_r(-c) dR_dbg (bg_i);
 //   r_ba, r_bg: -I (i), I (j);
-// each quaternion's four columns are 2 J_phi P^T, P = [w I - [v]x; -v^T] the Jacobian of Ceres's
-// EigenQuaternionManifold there (as for odometry::RelativePoseCost).
+// each quaternion's four columns are 2 J_phi P^T, P = geometry::quaternionPlusJacobian (Ceres's
+// EigenQuaternionManifold's) there (as for odometry::RelativePoseCost).
 class ImuCost final : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
  public:
   ImuCost(const ImuPreintegrator* pre, const Eigen::Vector3d& g_world) : factor_(pre, g_world), pre_(pre), g_(g_world) {}
@@ -114,16 +115,12 @@ class ImuCost final : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
     if (r.w() < 0.0) r.coeffs() = -r.coeffs();
     const Matrix3d RiT = qi.toRotationMatrix().transpose();
     const Vector3d d_p = pj - pi - vi * dt - 0.5 * g_ * dt * dt, d_v = vj - vi - g_ * dt;
-    const Matrix3d W = r.w() * Matrix3d::Identity() - skew(r.vec());
+    const Matrix3d W = r.w() * Matrix3d::Identity() - geometry::hat(r.vec());
     const Matrix3d D = W * A.toRotationMatrix();
     const auto& sqrtInfo = factor_.sqrtInformation();
     // A pose block's Jacobian from its position and rotation-vector parts.
     auto poseBlock = [&](int b, const Eigen::Matrix<double, 15, 3>& Jp, const Eigen::Matrix<double, 15, 3>& Jphi) {
-      const double* q = parameters[b] + 3;
-      const Vector3d v(q[0], q[1], q[2]);
-      Eigen::Matrix<double, 4, 3> P;
-      P.topRows<3>() = q[3] * Matrix3d::Identity() - skew(v);
-      P.row(3) = -v.transpose();
+      const Eigen::Matrix<double, 4, 3> P = geometry::quaternionPlusJacobian(parameters[b] + 3);
       Eigen::Map<Eigen::Matrix<double, 15, 7, Eigen::RowMajor>> J(jacobians[b]);
       J.leftCols<3>() = sqrtInfo * Jp;
       J.rightCols<4>() = sqrtInfo * (2.0 * Jphi * P.transpose());
@@ -131,8 +128,8 @@ class ImuCost final : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
     if (jacobians[0]) {
       Eigen::Matrix<double, 15, 3> Jp = Eigen::Matrix<double, 15, 3>::Zero(), Jphi = Eigen::Matrix<double, 15, 3>::Zero();
       Jp.block<3, 3>(0, 0) = -RiT;
-      Jphi.block<3, 3>(0, 0) = RiT * skew(d_p);
-      Jphi.block<3, 3>(3, 0) = RiT * skew(d_v);
+      Jphi.block<3, 3>(0, 0) = RiT * geometry::hat(d_p);
+      Jphi.block<3, 3>(3, 0) = RiT * geometry::hat(d_v);
       Jphi.block<3, 3>(6, 0) = -D;
       poseBlock(0, Jp, Jphi);
     }
@@ -150,7 +147,7 @@ class ImuCost final : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
       J.block<3, 3>(3, 0) = -RiT;
       J.block<3, 3>(3, 3) = -pre_->dV_dba();
       J.block<3, 3>(3, 6) = -pre_->dV_dbg();
-      J.block<3, 3>(6, 6) = -W * expc.toRotationMatrix().transpose() * rightJacobian(-c) * pre_->dR_dbg();
+      J.block<3, 3>(6, 6) = -W * expc.toRotationMatrix().transpose() * geometry::rightJacobianSO3(-c) * pre_->dR_dbg();
       J.block<3, 3>(9, 3) = -Matrix3d::Identity();
       J.block<3, 3>(12, 6) = -Matrix3d::Identity();
       Eigen::Map<Eigen::Matrix<double, 15, 9, Eigen::RowMajor>> out(jacobians[1]);
@@ -170,18 +167,6 @@ class ImuCost final : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
   static ceres::CostFunction* Create(const ImuPreintegrator* pre, const Eigen::Vector3d& g_world) { return new ImuCost(pre, g_world); }
 
  private:
-  static Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-    Eigen::Matrix3d m;
-    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-    return m;
-  }
-  // SO(3)'s right Jacobian: Exp(a + d) = Exp(a) Exp(J_r(a) d) to first order.
-  static Eigen::Matrix3d rightJacobian(const Eigen::Vector3d& a) {
-    const double t = a.norm();
-    const Eigen::Matrix3d K = skew(a);
-    if (t < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * K;
-    return Eigen::Matrix3d::Identity() - (1.0 - std::cos(t)) / (t * t) * K + (t - std::sin(t)) / (t * t * t) * K * K;
-  }
   ImuFactor factor_;
   const ImuPreintegrator* pre_;
   Eigen::Vector3d g_;

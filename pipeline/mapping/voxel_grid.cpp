@@ -124,6 +124,11 @@ void VoxelGrid::add(const PointSample* points, std::size_t n) {
 
 namespace {
 
+// How many parts (one a thread, at most 8) n items are cut into: one under 64 Ki.
+std::size_t partsFor(std::size_t n) {
+  return n < (std::size_t(1) << 16) ? 1 : std::size_t(std::clamp(tbb::this_task_arena::max_concurrency(), 1, 8));
+}
+
 // Runs f(t) for the parts t of [0, parts), in parallel (TBB) when there are several.
 template <class F>
 void forParts(std::size_t parts, F&& f) {
@@ -195,7 +200,7 @@ void VoxelGrid::flush() {
   const int bz = bitWidth(std::uint64_t(hi_[2] - lo_[2])), by = bitWidth(std::uint64_t(hi_[1] - lo_[1]));
   const int bits = bitWidth(std::uint64_t(hi_[0] - lo_[0])) + by + bz;
   const int ib = std::max(1, bitWidth(std::uint64_t(n - 1)));  // the index's bits
-  const std::size_t parts = n < (std::size_t(1) << 16) ? 1 : std::size_t(std::clamp(tbb::this_task_arena::max_concurrency(), 1, 8));
+  const std::size_t parts = partsFor(n);
   auto partBegin = [&](std::size_t t) { return n * t / parts; };
   const PointRecord* rec = chunk_.data();
   const std::int64_t lo0 = lo_[0], lo1 = lo_[1], lo2 = lo_[2];
@@ -354,7 +359,7 @@ std::size_t mergeSortedRuns(const std::vector<std::pair<const VoxelGrid::VoxelSu
     total += runs[r].second;
     if (runs[r].second > runs[big].second) big = r;
   }
-  const std::size_t parts = total < (std::size_t(1) << 16) ? 1 : std::size_t(std::clamp(tbb::this_task_arena::max_concurrency(), 1, 8));
+  const std::size_t parts = partsFor(total);
   // bound[t * k + r]: run r's first voxel of part t.
   std::vector<std::size_t> bound((parts + 1) * k), written(parts);
   for (std::size_t r = 0; r < k; ++r) {

@@ -9,6 +9,8 @@
 
 #include <Eigen/Geometry>
 
+#include "geometry/so3.h"
+
 namespace metroloc::odometry {
 
 class RelativePoseFactor {
@@ -71,24 +73,20 @@ class RelativePoseCost final : public ceres::SizedCostFunction<6, 7, 7> {
     Eigen::Map<Eigen::Matrix<double, 6, 1>> out(residuals);
     out = S_ * e;
     if (!jacobians) return true;
-    const Matrix3d Dr = (r.w() * Matrix3d::Identity() - skew(r.vec())) * A.toRotationMatrix();  // d e_r / d phi_j
+    const Matrix3d Dr = (r.w() * Matrix3d::Identity() - geometry::hat(r.vec())) * A.toRotationMatrix();  // d e_r / d phi_j
     using RowJ = Eigen::Matrix<double, 6, 7, Eigen::RowMajor>;
     for (int b = 0; b < 2; ++b) {
       if (!jacobians[b]) continue;
       Eigen::Matrix<double, 6, 3> Jp = Eigen::Matrix<double, 6, 3>::Zero(), Jphi = Eigen::Matrix<double, 6, 3>::Zero();
       if (b == 0) {
         Jp.topRows<3>() = -Rt_i;
-        Jphi.topRows<3>() = Rt_i * skew(d);
+        Jphi.topRows<3>() = Rt_i * geometry::hat(d);
         Jphi.bottomRows<3>() = -Dr;
       } else {
         Jp.topRows<3>() = Rt_i;
         Jphi.bottomRows<3>() = Dr;
       }
-      const double* q = parameters[b] + 3;  // x, y, z, w
-      const Vector3d v(q[0], q[1], q[2]);
-      Eigen::Matrix<double, 4, 3> P;
-      P.topRows<3>() = q[3] * Matrix3d::Identity() - skew(v);
-      P.row(3) = -v.transpose();
+      const Eigen::Matrix<double, 4, 3> P = geometry::quaternionPlusJacobian(parameters[b] + 3);
       Eigen::Map<RowJ> J(jacobians[b]);
       J.leftCols<3>() = S_ * Jp;
       J.rightCols<4>() = S_ * (2.0 * Jphi * P.transpose());
@@ -101,11 +99,6 @@ class RelativePoseCost final : public ceres::SizedCostFunction<6, 7, 7> {
   }
 
  private:
-  static Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-    Eigen::Matrix3d m;
-    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-    return m;
-  }
   Eigen::Vector3d p_ij_;
   Eigen::Quaterniond q_ij_;
   Eigen::Matrix<double, 6, 6> S_;

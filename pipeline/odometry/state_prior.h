@@ -9,6 +9,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "geometry/so3.h"
+
 namespace metroloc::odometry {
 
 using Vector15d = Eigen::Matrix<double, 15, 1>;
@@ -52,12 +54,7 @@ class StatePriorFactor {
 inline Eigen::Matrix<double, 7, 6> poseTangentJacobian(const double* pose) {
   Eigen::Matrix<double, 7, 6> P = Eigen::Matrix<double, 7, 6>::Zero();
   P.block<3, 3>(0, 0).setIdentity();
-  const Eigen::Vector3d v(pose[3], pose[4], pose[5]);
-  const double w = pose[6];
-  Eigen::Matrix3d vx;
-  vx << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  P.block<3, 3>(3, 3) = 0.5 * (w * Eigen::Matrix3d::Identity() - vx);
-  P.block<1, 3>(6, 3) = -0.5 * v.transpose();
+  P.block<4, 3>(3, 3) = 0.5 * geometry::quaternionPlusJacobian(pose + 3);
   return P;
 }
 
