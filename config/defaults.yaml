@@ -173,7 +173,20 @@ odometry:
     vio_sigma_per_m: 0.01
     vio_sigma_rad: 0.002
     prediction_velocity_sigma_m_s: 0.02
+    # The VIO's consistency gate: a VIO constraint whose squared whitened residual (6 degrees of
+    # freedom) at the window's solution exceeds this is dropped, and the window solved without it
+    # (22.46: chi-square 99.9 %; 0: no gate). The VIO's sigmas above are a model, and a VIO lost
+    # in the dark still calls itself visually constrained (exp3 seed 112, docs/ODOMETRY.md).
+    vio_gate_chi2: 22.46
+    # After this many fused states in a row whose VIO constraint the gate dropped, the VIO starts
+    # again from the fused state (0: never): a VIO that has left the track does not find it again.
+    vio_restart_after: 10
     feedback: true
+    # The feedback's weight in each estimator: the prediction's information times this (0: none
+    # to that estimator). The estimators already hold their own IMU factors, so the prediction
+    # counts the IMU a second time (docs/ODOMETRY.md, "feedback").
+    feedback_scale_lio: 0.1
+    feedback_scale_vio: 0.1
     vio_wait_s: 1.0
     # LIO constraints from each of the last this many fused states to the new one (1: consecutive
     # frames only; more: the LIO's motion over longer spans, all registered to the same map).

@@ -79,7 +79,8 @@ for preset in $PRESETS; do
       echo "== $preset seed $seed: pruned earlier, its results kept"
       continue
     fi
-    if [ ! -f "$base/input/recording.bag" ]; then
+    # The recording is only needed until it is ingested (a kept ingest is not simulated again).
+    if [ ! -f "$base/input/recording.bag" ] && [ ! -f "$base/ingest/manifest.json" ]; then
       echo "metroloc-simulate --scenario $preset --seed $seed --run $base ${FLAGS[*]} ${SIM_EXTRA[*]}" >>"$LOG"
       "$BIN/metroloc-simulate" --scenario "$preset" --seed "$seed" --run "$base" "${FLAGS[@]}" "${SIM_EXTRA[@]}"
     fi

@@ -138,6 +138,33 @@ struct ImuCentricFuser::Impl {
     return static_cast<int>(summary.iterations.size());
   }
 
+  // The consistency gate (FusedConfig::vio_gate_chi2) on the VIO constraints ending at n, at the
+  // window's solution: drops those over it, sets n's sensor bits from what is left; true if any
+  // was dropped.
+  bool gateVio(Node& n) {
+    n.diag.sensors = 0;
+    auto& cs = n.constraints;
+    const std::size_t before = cs.size();
+    cs.erase(std::remove_if(cs.begin(), cs.end(),
+                            [&](const RelativePoseConstraint& c) {
+                              if (c.sensor != kSensorVio) return false;
+                              Node* from = nodeAt(c.t_from_s);
+                              if (!from) return false;
+                              const std::unique_ptr<ceres::CostFunction> cost(
+                                  makeRelativePoseCost(c.T_from_to, sqrtInformation(c.information)));
+                              const double* params[2] = {from->pose, n.pose};
+                              Eigen::Matrix<double, 6, 1> r;
+                              if (!cost->Evaluate(params, r.data(), nullptr)) return false;
+                              const double chi2 = r.squaredNorm();
+                              n.diag.vio_chi2 = std::max(n.diag.vio_chi2, chi2);
+                              return config.vio_gate_chi2 > 0 && !(chi2 <= config.vio_gate_chi2);
+                            }),
+             cs.end());
+    for (const auto& c : cs) n.diag.sensors |= c.sensor;
+    n.diag.vio_rejected = static_cast<int>(before - cs.size());
+    return cs.size() != before;
+  }
+
   FusedOutput output(Node& n) {
     FusedOutput o;
     o.state = n.state();
@@ -220,6 +247,7 @@ std::vector<FusedOutput> ImuCentricFuser::addState(double t_s, const std::vector
   Node& fresh = *n;
   I.window.push_back(std::move(n));
   fresh.diag.iterations = I.solve();
+  if (I.gateVio(fresh)) fresh.diag.iterations += I.solve();
   repropagateIfBiasesMoved(I.window);
   fresh.diag.time_solve_ms = msSince(t0);
   // Raw IMU before the newest node is no longer needed (predictions start there).
@@ -237,6 +265,8 @@ std::vector<FusedOutput> ImuCentricFuser::flush() {
 }
 
 ImuState ImuCentricFuser::newest() const { return impl_->window.back()->state(); }
+
+FusedDiagnostics ImuCentricFuser::newestDiagnostics() const { return impl_->window.back()->diag; }
 
 ImuPrediction ImuCentricFuser::predict(double t_s) const {
   const Impl& I = *impl_;

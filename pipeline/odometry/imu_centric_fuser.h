@@ -43,6 +43,12 @@ struct FusedConfig {
   double vio_sigma_rad = 0.002;
   // The prediction's uncertainty from the newest state's velocity, metres per second.
   double prediction_velocity_sigma_m_s = 0.02;
+  // The VIO's consistency gate: a VIO constraint ending at the new state whose squared whitened
+  // residual (6 degrees of freedom) at the window's solution exceeds this is dropped and the
+  // window solved again without it (22.46: the chi-square 99.9 % point). The VIO's sigmas are a
+  // model, not its own covariance: a VIO that has lost scale or left the track in the dark still
+  // calls itself visually constrained, and the LIO and the IMU outvote it here. 0: no gate.
+  double vio_gate_chi2 = 22.46;
 };
 
 // Which sensors constrained a state (besides the IMU, which always does).
@@ -72,7 +78,9 @@ RelativePoseConstraint relativeWithSigmas(std::uint8_t sensor, double t_i_s, con
 
 struct FusedDiagnostics {
   double t_s = 0.0;
-  std::uint8_t sensors = 0;  // SensorBits of the constraints that ended at this state
+  std::uint8_t sensors = 0;  // SensorBits of the constraints that ended at this state (after the gate)
+  int vio_rejected = 0;      // VIO constraints ending here that the consistency gate dropped
+  double vio_chi2 = 0.0;     // the largest squared whitened residual of those VIO constraints
   int iterations = 0;
   double time_solve_ms = 0.0, time_marginalize_ms = 0.0;
 };
@@ -107,6 +115,8 @@ class ImuCentricFuser {
 
   // The newest window state (after the last solve) and the IMU propagation from it to t_s.
   ImuState newest() const;
+  // The newest state's diagnostics so far (its sensors after the gate, the VIO's chi-square).
+  FusedDiagnostics newestDiagnostics() const;
   ImuPrediction predict(double t_s) const;
 
  private:

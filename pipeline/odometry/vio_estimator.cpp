@@ -495,6 +495,9 @@ void VioEstimator::initialize(const ImuState& start, const StateSigmas& s) {
   impl_->window.clear();
   impl_->features.clear();
   impl_->lines.clear();
+  impl_->lidarWorld.clear();  // in the frame of a window that is gone (a restart)
+  impl_->lidarTime = -std::numeric_limits<double>::infinity();
+  impl_->posePrior.reset();
   impl_->prior = marginalPriorOf(startPrior(*f, s), f->pose, f->sb);
   impl_->window.push_back(std::move(f));
 }

@@ -111,7 +111,9 @@ class VioEstimator {
                const Eigen::Isometry3d& T_imu_lidar);
   ~VioEstimator();
 
-  // The state at the first image's time and its uncertainty.
+  // The state at the first image's time and its uncertainty. Also a restart: the window, the
+  // landmarks, the LiDAR depth and the pose prior are dropped (flush() first to keep the window's
+  // states); the IMU readings are kept.
   void initialize(const ImuState& start, const StateSigmas& sigmas);
   // Raw IMU readings in time order; they must reach each image's (and LiDAR frame's) end first.
   void addImu(const imu::ImuMeasurement& m);

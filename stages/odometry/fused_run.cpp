@@ -32,8 +32,10 @@ using odometry::Matrix6d;
 struct FusedStageConfig {
   odometry::FusedConfig fuser;
   bool feedback = true;
+  double feedback_scale_lio = 0.1, feedback_scale_vio = 0.1;  // the prediction's information, scaled
   double vio_wait_s = 1.0;
   int lio_span_states = 1;
+  int vio_restart_after = 10;  // consecutive gated VIO constraints before the VIO restarts (0: never)
 };
 
 FusedStageConfig fusedConfigOf(const Config& c) {
@@ -48,9 +50,16 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   k.fuser.vio_sigma_per_m = c.getDouble("fused.vio_sigma_per_m");
   k.fuser.vio_sigma_rad = c.getDouble("fused.vio_sigma_rad");
   k.fuser.prediction_velocity_sigma_m_s = c.getDouble("fused.prediction_velocity_sigma_m_s");
+  k.fuser.vio_gate_chi2 = c.getDouble("fused.vio_gate_chi2");
   k.feedback = c.getBool("fused.feedback");
+  k.feedback_scale_lio = c.getDouble("fused.feedback_scale_lio");
+  k.feedback_scale_vio = c.getDouble("fused.feedback_scale_vio");
+  for (const auto& [v, key] : {std::pair{k.feedback_scale_lio, "feedback_scale_lio"}, std::pair{k.feedback_scale_vio, "feedback_scale_vio"}})
+    if (!(v >= 0 && v <= 1)) throw ConfigError(std::string("odometry.fused.") + key + ": must be in [0, 1]");
   k.vio_wait_s = c.getDouble("fused.vio_wait_s");
   k.lio_span_states = c.getInt("fused.lio_span_states");
+  k.vio_restart_after = c.getInt("fused.vio_restart_after");
+  if (k.vio_restart_after < 0) throw ConfigError("odometry.fused.vio_restart_after: must be >= 0 (0: never)");
   auto positive = [](double v, const char* key) {
     if (!(v > 0)) throw ConfigError(std::string("odometry.fused.") + key + ": must be > 0");
   };
@@ -66,6 +75,7 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   positive(k.vio_wait_s, "vio_wait_s");
   positive(k.lio_span_states, "lio_span_states");
   if (k.fuser.vio_sigma_per_m < 0) throw ConfigError("odometry.fused.vio_sigma_per_m: must be >= 0");
+  if (!(k.fuser.vio_gate_chi2 >= 0)) throw ConfigError("odometry.fused.vio_gate_chi2: must be >= 0 (0: no gate)");
   return k;
 }
 
@@ -115,7 +125,7 @@ nlohmann::json gapsWithout(const std::vector<double>& t, const std::vector<std::
 // fused state, applied to the estimator's own pose at that state's time (each estimator keeps its
 // own world frame; they drift apart), with the prediction's covariance.
 odometry::LidarPoseConstraint priorFrom(const odometry::ImuPrediction& p, const Eigen::Isometry3d& T_fused_ref,
-                                        const Eigen::Isometry3d& T_estimator_ref) {
+                                        const Eigen::Isometry3d& T_estimator_ref, double scale) {
   const Eigen::Isometry3d D = T_estimator_ref * T_fused_ref.inverse();
   odometry::LidarPoseConstraint c;
   c.T_world_imu = D * p.state.T_world_imu;
@@ -124,7 +134,7 @@ odometry::LidarPoseConstraint priorFrom(const odometry::ImuPrediction& p, const 
   R.bottomRightCorner<3, 3>() = D.linear();
   const Matrix6d cov = R * p.covariance * R.transpose() + 1e-10 * Matrix6d::Identity();
   c.information = cov.ldlt().solve(Matrix6d::Identity());
-  c.information = 0.5 * (c.information + c.information.transpose()).eval();
+  c.information = (0.5 * scale) * (c.information + c.information.transpose()).eval();
   return c;
 }
 
@@ -190,7 +200,11 @@ void runFusedOdometry(StageContext& ctx) {
   std::vector<double> fusedT, fusedSolveMs, predictMs;
   std::vector<std::uint8_t> fusedBits;
   nlohmann::json sensorsCol = nlohmann::json::array(), solveCol = nlohmann::json::array();
+  nlohmann::json vioChi2Col = nlohmann::json::array();
+  std::size_t vioRejected = 0;
   double streamTime = start.state.t_s;
+  int vioRejectedInARow = 0;           // fused states in a row whose VIO constraint the gate dropped
+  std::vector<double> vioRestarts;     // times the VIO was restarted from the fused state
 
   auto writeFused = [&](std::vector<odometry::FusedOutput>&& outs) {
     for (auto& f : outs) {
@@ -209,6 +223,8 @@ void runFusedOdometry(StageContext& ctx) {
       fusedSolveMs.push_back(f.diagnostics.time_solve_ms + f.diagnostics.time_marginalize_ms);
       sensorsCol.push_back(sensorsName(f.diagnostics.sensors));
       solveCol.push_back(f.diagnostics.time_solve_ms + f.diagnostics.time_marginalize_ms);
+      vioChi2Col.push_back(f.diagnostics.vio_chi2);
+      vioRejected += f.diagnostics.vio_rejected;
     }
   };
 
@@ -250,6 +266,11 @@ void runFusedOdometry(StageContext& ctx) {
       lioPending.push_back(std::move(o));
       lioUnfused.pop_front();
       writeFused(fuser.addState(t, cs));
+      const odometry::FusedDiagnostics nd = fuser.newestDiagnostics();
+      if (nd.vio_rejected > 0)
+        ++vioRejectedInARow;
+      else if (nd.sensors & odometry::kSensorVio)
+        vioRejectedInARow = 0;
       while (vioPoses.size() > 2 && vioPoses[1].t_s < t) vioPoses.pop_front();
     }
   };
@@ -290,9 +311,27 @@ void runFusedOdometry(StageContext& ctx) {
     if (nextImage < images.size() && images[nextImage].t_s < tFrame) {  // the image comes first
       const double t = images[nextImage].t_s;
       if (!feedImu(t)) break;
-      if (fusedCfg.feedback && prevLio) {
+      if (fusedCfg.feedback && fusedCfg.feedback_scale_vio > 0 && prevLio) {
         const auto anchor = vioPoseAt(vioPoses, fuser.newest().t_s);
-        if (anchor) vio.setPosePrior(priorFrom(timedPrediction(t), fuser.newest().T_world_imu, *anchor));
+        if (anchor)
+          vio.setPosePrior(priorFrom(timedPrediction(t), fuser.newest().T_world_imu, *anchor, fusedCfg.feedback_scale_vio));
+      }
+      // A VIO the gate has outvoted for vio_restart_after states in a row has left the track and
+      // does not find it again by itself (exp3 seed 112: lost from 400 s to the end): it starts
+      // again from the fused state, predicted to this image, with the start's sigmas.
+      if (fusedCfg.vio_restart_after > 0 && vioRejectedInARow >= fusedCfg.vio_restart_after && prevLio) {
+        for (auto& v : vio.flush()) {  // its last states are not trusted: no constraints from them
+          vioPoses.push_back({v.state.t_s, v.state.T_world_imu, false});
+          vioDiag.push_back(v.diagnostics);
+          vioBiases.push_back({v.state.accel_bias, v.state.gyro_bias});
+        }
+        // No VIO constraint across the restart: its two sides are in different frames.
+        vioPoses.push_back({std::nexttoward(t, -INFINITY), Eigen::Isometry3d::Identity(), false});
+        odometry::ImuState s = fuser.predict(t).state;
+        s.t_s = t;
+        vio.initialize(s, start.sigmas);
+        vioRestarts.push_back(t);
+        vioRejectedInARow = 0;
       }
       TrackedImage image = stream.take(nextImage);
       ++nextImage;
@@ -318,8 +357,9 @@ void runFusedOdometry(StageContext& ctx) {
       trel[k] = pts[k].t_s;
     }
     if (vioActive && i > first) vio.addLidarFrame(frames[i].t_start_s, tFrame, xyz, trel);
-    if (fusedCfg.feedback && prevLio && i > first)
-      lio.setPosePrior(priorFrom(timedPrediction(tFrame), fuser.newest().T_world_imu, prevLio->state.T_world_imu));
+    if (fusedCfg.feedback && fusedCfg.feedback_scale_lio > 0 && prevLio && i > first)
+      lio.setPosePrior(priorFrom(timedPrediction(tFrame), fuser.newest().T_world_imu, prevLio->state.T_world_imu,
+                                 fusedCfg.feedback_scale_lio));
     for (auto& o : lio.addFrame(i, frames[i].t_start_s, tFrame, xyz, trel)) lioUnfused.push_back(std::move(o));
     if (i % 50 == 0 && i > first + 1) in.releaseLidarPoints(first, i - 1);
     const auto& d = lio.latestDiagnostics();
@@ -342,9 +382,11 @@ void runFusedOdometry(StageContext& ctx) {
   // Which sensors constrained each frame, and the stretches one of them did not.
   writer.addColumn("fused_sensors", sensorsCol);
   writer.addColumn("fused_time_ms", solveCol);
+  writer.addColumn("fused_vio_chi2", vioChi2Col);
   const nlohmann::json vioGaps = gapsWithout(fusedT, fusedBits, odometry::kSensorVio);
   const nlohmann::json lioGaps = gapsWithout(fusedT, fusedBits, odometry::kSensorLio);
   writer.addField("fused_gaps", {{"vio", vioGaps}, {"lio", lioGaps}});
+  writer.addField("vio_restarts", vioRestarts);
   writer.finish(start);
   writeVioDiagnostics(ctx.out() / "vio_diagnostics.json", vioDiag, vioBiases);
 
@@ -358,6 +400,11 @@ void runFusedOdometry(StageContext& ctx) {
   ctx.count("frames_lio_constrained", static_cast<double>(withLio));
   ctx.count("frames_vio_constrained", static_cast<double>(withVio));
   ctx.count("frames_imu_only", static_cast<double>(imuOnly));
+  ctx.count("vio_constraints_rejected", static_cast<double>(vioRejected));
+  ctx.count("vio_restarts", static_cast<double>(vioRestarts.size()));
+  for (const double tr : vioRestarts)
+    ctx.warn("VIO restarted at t = " + std::to_string(tr) + " s from the fused state: the LIO and the IMU had outvoted it for " +
+             std::to_string(fusedCfg.vio_restart_after) + " states in a row (diagnostics.json vio_restarts)");
   ctx.count("frames_without_matches", static_cast<double>(lost));
   ctx.count("images", static_cast<double>(vioDiag.size()));
   ctx.count("median_fused_update_ms", medianOf(fusedSolveMs));

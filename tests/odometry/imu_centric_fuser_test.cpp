@@ -16,14 +16,21 @@ struct FuserRun {
 };
 
 // 20 s at speed through the curve; states at 10 Hz; constraints between consecutive states except
-// in [gap0, gap1).
-FuserRun runFuser(bool constraints, double gap0 = 1e9, double gap1 = 1e9) {
+// in [gap0, gap1). With `vio`, also VIO constraints between consecutive states, from the true
+// motion except in [vio_bad0, vio_bad1), where they report it 1.5 times too long (a VIO that has
+// lost its scale).
+struct VioStretch {
+  bool vio = false;
+  double bad0 = 1e9, bad1 = 1e9;
+};
+FuserRun runFuser(bool constraints, double gap0 = 1e9, double gap1 = 1e9, const FusedConfig& config = {},
+                  const VioStretch& v = {}) {
   imu::testing::ImuRun run;
   const imu::EarthModel earth(30.5, 114.3, 20.0, false, false);
   const Eigen::Vector3d accelBias(0.03, -0.02, 0.01);
   std::vector<imu::ImuMeasurement> imu = run.readings(19.9, 40.1);
   for (auto& m : imu) m.accel_m_s2 += accelBias;
-  ImuCentricFuser fuser(FusedConfig{}, imu::ImuNoise{}, earth);
+  ImuCentricFuser fuser(config, imu::ImuNoise{}, earth);
   ImuState start;
   start.t_s = 20.0;
   start.T_world_imu = run.pose(20.0);
@@ -38,6 +45,14 @@ FuserRun runFuser(bool constraints, double gap0 = 1e9, double gap1 = 1e9) {
     std::vector<RelativePoseConstraint> cs;
     if (constraints && !(t1 > gap0 && t1 <= gap1))
       cs.push_back(relativeWithSigmas(kSensorLio, t0, run.pose(t0), t1, run.pose(t1), 0.002, 0.0005));
+    if (v.vio) {
+      Eigen::Isometry3d to = run.pose(t1);
+      if (t1 > v.bad0 && t1 <= v.bad1)
+        to.translation() = run.pose(t0).translation() + 1.5 * (to.translation() - run.pose(t0).translation());
+      const double dist = (to.translation() - run.pose(t0).translation()).norm();
+      cs.push_back(relativeWithSigmas(kSensorVio, t0, run.pose(t0), t1, to,
+                                      config.vio_sigma_m + config.vio_sigma_per_m * dist, config.vio_sigma_rad));
+    }
     if (k == 100) {
       const ImuPrediction p = fuser.predict(t1);
       EXPECT_NEAR(p.state.t_s, t1, 1e-9);
@@ -72,6 +87,35 @@ TEST(ImuCentricFuser, AStretchWithoutConstraintsIsCarriedByTheImu) {
   for (const auto& o : r.out) unconstrained += o.diagnostics.sensors == 0;
   EXPECT_EQ(unconstrained, 1 + 30);  // the start and the 3 s gap
   EXPECT_LT(r.final_position_error_m, 0.1);
+}
+
+TEST(ImuCentricFuser, TheGateDropsVioConstraintsTheLioAndTheImuContradict) {
+  // A VIO that reports 1.5 times the true motion from 25 to 28 s: the gate drops exactly those
+  // constraints (and none of the true ones), and the result is as good as without any VIO; with
+  // the gate off, the fusion follows the VIO part of the way.
+  const VioStretch v{true, 24.95, 27.95};
+  FusedConfig gated;
+  FusedConfig open = gated;
+  open.vio_gate_chi2 = 0.0;
+  const FuserRun lioOnly = runFuser(true);
+  const FuserRun withGate = runFuser(true, 1e9, 1e9, gated, v);
+  const FuserRun noGate = runFuser(true, 1e9, 1e9, open, v);
+  ASSERT_EQ(withGate.out.size(), 201u);
+  int rejected = 0, rejectedOutside = 0, vioBits = 0;
+  for (const auto& o : withGate.out) {
+    const bool bad = o.state.t_s > v.bad0 && o.state.t_s <= v.bad1;
+    rejected += o.diagnostics.vio_rejected;
+    if (!bad) rejectedOutside += o.diagnostics.vio_rejected;
+    if (bad) EXPECT_FALSE(o.diagnostics.sensors & kSensorVio) << o.state.t_s;
+    if (bad) EXPECT_GT(o.diagnostics.vio_chi2, gated.vio_gate_chi2) << o.state.t_s;
+    vioBits += (o.diagnostics.sensors & kSensorVio) != 0;
+  }
+  EXPECT_EQ(rejected, 30);
+  EXPECT_EQ(rejectedOutside, 0);
+  EXPECT_EQ(vioBits, 200 - 30);
+  for (const auto& o : noGate.out) EXPECT_EQ(o.diagnostics.vio_rejected, 0);
+  EXPECT_LT(withGate.final_position_error_m, lioOnly.final_position_error_m + 0.01);
+  EXPECT_GT(noGate.final_position_error_m, 3 * withGate.final_position_error_m);
 }
 
 TEST(ImuCentricFuser, RelativeConstraintFromAbsolutePosesKeepsOnlyWhatTheyKnow) {

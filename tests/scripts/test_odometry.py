@@ -172,11 +172,13 @@ class Odometry(TmpCase):
         # A fused setting out of range is a usage error naming it (checked once the inputs are
         # read), and the odometry already there is left as it was.
         before = (run / "odometry" / "frames.tum").read_bytes()
-        for bad in ("0", "-1", "nan"):
+        for key, bad in (("initial_trust_region", "0"), ("initial_trust_region", "-1"),
+                         ("initial_trust_region", "nan"), ("vio_gate_chi2", "-1"), ("vio_gate_chi2", "nan"),
+                         ("vio_restart_after", "-1"), ("feedback_scale_lio", "2"), ("feedback_scale_vio", "-0.5")):
             r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--set", "odometry.mode=fused",
-                              "--set", f"odometry.fused.initial_trust_region={bad}"])
-            self.assertEqual(r.returncode, 2, f"{bad}: {r.stderr}")
-            self.assertIn("odometry.fused.initial_trust_region", r.stderr)
+                              "--set", f"odometry.fused.{key}={bad}"])
+            self.assertEqual(r.returncode, 2, f"{key}={bad}: {r.stderr}")
+            self.assertIn(f"odometry.fused.{key}", r.stderr)
             self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
         self.assertEqual((run / "odometry" / "frames.tum").read_bytes(), before)
 
