@@ -162,6 +162,9 @@ odometry:
   fused:
     window_states: 10
     max_iterations: 6
+    # dense: our own dense Levenberg-Marquardt over the window (odometry/dense_window_solver.h);
+    # ceres: Ceres's, sparse normal Cholesky (docs/BENCHMARKS.md "The IMU odometry update").
+    solver: dense
     # Levenberg-Marquardt's first trust region (Ceres's default 1e4 takes five or six damped
     # steps where one Gauss-Newton step is right; over twelve seeds 1e10 is also the more accurate,
     # docs/BENCHMARKS.md "The IMU odometry update").

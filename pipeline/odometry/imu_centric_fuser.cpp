@@ -9,6 +9,7 @@
 
 #include "imu/imu_factor.h"  // makePoseManifold
 #include "imu/imu_preintegrator.h"
+#include "odometry/dense_window_solver.h"
 #include "odometry/imu_step.h"
 #include "odometry/odometry_costs.h"
 #include "odometry/state_blocks.h"
@@ -22,11 +23,18 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+// A constraint with the square root of its information, taken once (every solve uses it).
+struct StoredConstraint : RelativePoseConstraint {
+  Matrix6d sqrt_information;
+  explicit StoredConstraint(const RelativePoseConstraint& c)
+      : RelativePoseConstraint(c), sqrt_information(sqrtInformation(c.information)) {}
+};
+
 struct Node : StateBlocks {
   std::unique_ptr<imu::ImuPreintegrator> pre;  // from the previous node to this one
   Eigen::Vector3d g_world = Eigen::Vector3d(0, 0, -9.80665);
   std::vector<imu::ImuMeasurement> imu;        // Earth rate removed, from the previous node
-  std::vector<RelativePoseConstraint> constraints;  // ending here
+  std::vector<StoredConstraint> constraints;  // ending here
   FusedDiagnostics diag;
 };
 
@@ -106,7 +114,29 @@ struct ImuCentricFuser::Impl {
     return blocks;
   }
 
-  int solve() {
+  int solve() { return config.dense_solver ? solveDense() : solveCeres(); }
+
+  DenseWindowSolver solver;  // its workspaces kept from one state to the next
+
+  int solveDense() {
+    solver.clear();
+    for (auto& n : window) {
+      solver.addPoseBlock(n->pose);
+      solver.addEuclideanBlock(n->sb, 9);
+    }
+    if (!prior.empty()) solver.setPrior(&prior);
+    for (std::size_t k = 1; k < window.size(); ++k) {
+      Node& a = *window[k - 1];
+      Node& b = *window[k];
+      solver.addFactor(makeImuCost(b.pre.get(), b.g_world), {a.pose, a.sb, b.pose, b.sb});
+      for (const auto& c : b.constraints)
+        if (Node* from = nodeAt(c.t_from_s))
+          solver.addFactor(makeRelativePoseCost(c.T_from_to, c.sqrt_information), {from->pose, b.pose});
+    }
+    return solver.solve(config.max_iterations, config.initial_trust_region).iterations;
+  }
+
+  int solveCeres() {
     ceres::Problem problem;
     for (auto& n : window) {
       problem.AddParameterBlock(n->pose, 7, imu::makePoseManifold());
@@ -119,7 +149,7 @@ struct ImuCentricFuser::Impl {
       problem.AddResidualBlock(makeImuCost(b.pre.get(), b.g_world), nullptr, a.pose, a.sb, b.pose, b.sb);
       for (const auto& c : b.constraints)
         if (Node* from = nodeAt(c.t_from_s))
-          problem.AddResidualBlock(makeRelativePoseCost(c.T_from_to, sqrtInformation(c.information)), nullptr,
+          problem.AddResidualBlock(makeRelativePoseCost(c.T_from_to, c.sqrt_information), nullptr,
                                    from->pose, b.pose);
     }
     ceres::Solver::Options options;
@@ -146,12 +176,12 @@ struct ImuCentricFuser::Impl {
     auto& cs = n.constraints;
     const std::size_t before = cs.size();
     cs.erase(std::remove_if(cs.begin(), cs.end(),
-                            [&](const RelativePoseConstraint& c) {
+                            [&](const StoredConstraint& c) {
                               if (c.sensor != kSensorVio) return false;
                               Node* from = nodeAt(c.t_from_s);
                               if (!from) return false;
                               const std::unique_ptr<ceres::CostFunction> cost(
-                                  makeRelativePoseCost(c.T_from_to, sqrtInformation(c.information)));
+                                  makeRelativePoseCost(c.T_from_to, c.sqrt_information));
                               const double* params[2] = {from->pose, n.pose};
                               Eigen::Matrix<double, 6, 1> r;
                               if (!cost->Evaluate(params, r.data(), nullptr)) return false;
@@ -180,7 +210,8 @@ struct ImuCentricFuser::Impl {
       Node& a = *window[0];
       std::vector<std::unique_ptr<ceres::CostFunction>> costs;
       std::vector<MarginalizationFactor> factors;
-      if (!prior.empty()) {
+      // Ceres's solver needs the prior as a cost (its square root); the dense one takes H and g.
+      if (!prior.empty() && !config.dense_solver) {
         costs.emplace_back(makeMarginalPriorCost(prior));
         factors.push_back({costs.back().get(), nullptr, priorBlocks()});
       }
@@ -190,14 +221,15 @@ struct ImuCentricFuser::Impl {
       for (std::size_t k = 1; k < window.size(); ++k)
         for (const auto& c : window[k]->constraints)
           if (std::abs(c.t_from_s - a.t_s) < 1e-6) {
-            costs.emplace_back(makeRelativePoseCost(c.T_from_to, sqrtInformation(c.information)));
+            costs.emplace_back(makeRelativePoseCost(c.T_from_to, c.sqrt_information));
             factors.push_back({costs.back().get(), nullptr, {a.pose, window[k]->pose}});
           }
-      prior = marginalize(factors, {a.pose, a.sb});
+      prior = config.dense_solver ? marginalize(factors, {a.pose, a.sb}, prior.empty() ? nullptr : &prior, false)
+                                  : marginalize(factors, {a.pose, a.sb});
       for (std::size_t k = 1; k < window.size(); ++k) {
         auto& cs = window[k]->constraints;
         cs.erase(std::remove_if(cs.begin(), cs.end(),
-                                [&](const RelativePoseConstraint& c) { return std::abs(c.t_from_s - a.t_s) < 1e-6; }),
+                                [&](const StoredConstraint& c) { return std::abs(c.t_from_s - a.t_s) < 1e-6; }),
                  cs.end());
       }
       window[1]->diag.time_marginalize_ms += msSince(t0);
@@ -241,7 +273,7 @@ std::vector<FusedOutput> ImuCentricFuser::addState(double t_s, const std::vector
   n->diag.t_s = t_s;
   for (const auto& c : constraints)
     if (std::abs(c.t_to_s - t_s) < 1e-6 && I.nodeAt(c.t_from_s)) {
-      n->constraints.push_back(c);
+      n->constraints.emplace_back(c);
       n->diag.sensors |= c.sensor;
     }
   Node& fresh = *n;

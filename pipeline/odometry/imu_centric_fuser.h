@@ -25,6 +25,9 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 struct FusedConfig {
   int window_states = 10;  // states (LiDAR frame ends) in the window: 1 s at 10 Hz
   int max_iterations = 6;
+  // The window's solver: our own dense Levenberg-Marquardt (odometry/dense_window_solver.h), or
+  // Ceres's (sparse normal Cholesky), which it replaced for speed (docs/BENCHMARKS.md).
+  bool dense_solver = true;
   // Levenberg-Marquardt's first trust region: large, as the window starts at its last solution
   // and the new state's IMU prediction, where one Gauss-Newton step is right (Ceres's default is
   // 1e4: five or six damped steps; docs/ODOMETRY.md).

@@ -83,17 +83,79 @@ bool MarginalPrior::uses(const double* block) const {
   return std::any_of(blocks.begin(), blocks.end(), [&](const PriorBlock& b) { return b.values == block; });
 }
 
-MarginalPrior marginalize(const std::vector<MarginalizationFactor>& factors, const std::vector<double*>& drop) {
+void priorNormalEquations(const MarginalPrior& prior, Eigen::MatrixXd* Hout, Eigen::VectorXd* gout, double& cost);
+
+double priorCost(const MarginalPrior& prior) {
+  Eigen::MatrixXd* none = nullptr;
+  double cost = 0.0;
+  priorNormalEquations(prior, none, nullptr, cost);
+  return cost;
+}
+
+void priorNormalEquations(const MarginalPrior& prior, Eigen::MatrixXd& H, Eigen::VectorXd& g, double& cost) {
+  priorNormalEquations(prior, &H, &g, cost);
+}
+
+void priorNormalEquations(const MarginalPrior& prior, Eigen::MatrixXd* Hout, Eigen::VectorXd* gout, double& cost) {
+  const int n = static_cast<int>(prior.H.cols());
+  Eigen::VectorXd dx(n);
+  std::vector<std::pair<int, Eigen::Matrix3d>> rot;  // rotation offsets and their M
+  int o = 0;
+  for (std::size_t k = 0; k < prior.blocks.size(); ++k) {
+    const double* x = prior.blocks[k].values;
+    const std::vector<double>& x0 = prior.x0[k];
+    if (prior.blocks[k].size == 7) {
+      // As MarginalPriorCost: dx = [p - p0, 2 vec(q q0^-1)], and M = d dx / d dtheta at q.
+      for (int i = 0; i < 3; ++i) dx[o + i] = x[i] - x0[i];
+      const Eigen::Quaterniond q(x[6], x[3], x[4], x[5]);
+      const Eigen::Quaterniond q0c = Eigen::Quaterniond(x0[6], x0[3], x0[4], x0[5]).conjugate();
+      const Eigen::Quaterniond dq = q * q0c;
+      const double s = dq.w() < 0 ? -2.0 : 2.0;
+      dx.segment<3>(o + 3) = s * dq.vec();
+      const Eigen::Vector3d pv = q0c.vec();
+      Eigen::Matrix3d px;
+      px << 0, -pv.z(), pv.y(), pv.z(), 0, -pv.x(), -pv.y(), pv.x(), 0;
+      Eigen::Matrix<double, 3, 4> Mq;
+      Mq.leftCols<3>() = s * (q0c.w() * Eigen::Matrix3d::Identity() - px);
+      Mq.col(3) = s * pv;
+      rot.emplace_back(o + 3, Mq * poseTangentJacobian(x).block<4, 3>(3, 3));
+      o += 6;
+    } else {
+      for (int i = 0; i < prior.blocks[k].size; ++i) dx[o + i] = x[i] - x0[i];
+      o += prior.blocks[k].size;
+    }
+  }
+  const Eigen::VectorXd Hdx = prior.H * dx;
+  cost = 0.5 * (prior.c + 2.0 * prior.g.dot(dx) + dx.dot(Hdx));
+  if (!Hout) return;
+  Eigen::MatrixXd& H = *Hout;
+  Eigen::VectorXd& g = *gout;
+  g = prior.g + Hdx;
+  H = prior.H;
+  Eigen::MatrixXd Mt(3, n);
+  for (const auto& [ro, M] : rot) {
+    g.segment<3>(ro) = (M.transpose() * g.segment<3>(ro)).eval();
+    Mt.noalias() = M.transpose() * H.middleRows(ro, 3);
+    H.middleRows(ro, 3) = Mt;
+    Mt.noalias() = H.middleCols(ro, 3).transpose();
+    H.middleCols(ro, 3).noalias() = Mt.transpose() * M;
+  }
+}
+
+MarginalPrior marginalize(const std::vector<MarginalizationFactor>& factors, const std::vector<double*>& drop,
+                          const MarginalPrior* previous, bool square_root) {
   // Blocks: the dropped ones first, then the kept ones in order of first use.
   std::map<const double*, int> sizeOf;
   std::vector<double*> kept;
+  auto use = [&](double* block, int size) {
+    if (sizeOf.emplace(block, size).second && std::find(drop.begin(), drop.end(), block) == drop.end())
+      kept.push_back(block);
+  };
+  if (previous)
+    for (const auto& b : previous->blocks) use(b.values, b.size);
   for (const auto& f : factors) {
     const auto& sizes = f.cost->parameter_block_sizes();
-    for (std::size_t b = 0; b < f.blocks.size(); ++b) {
-      if (sizeOf.emplace(f.blocks[b], sizes[b]).second &&
-          std::find(drop.begin(), drop.end(), f.blocks[b]) == drop.end())
-        kept.push_back(f.blocks[b]);
-    }
+    for (std::size_t b = 0; b < f.blocks.size(); ++b) use(f.blocks[b], sizes[b]);
   }
   std::map<const double*, int> offset;
   int m = 0;
@@ -110,6 +172,25 @@ MarginalPrior marginalize(const std::vector<MarginalizationFactor>& factors, con
   }
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
   Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  if (previous) {
+    Eigen::MatrixXd Hp;
+    Eigen::VectorXd gp;
+    double cost = 0.0;
+    priorNormalEquations(*previous, Hp, gp, cost);
+    std::vector<std::pair<int, int>> at;  // (offset in the previous prior, size)
+    int o = 0;
+    for (const auto& b : previous->blocks) {
+      at.emplace_back(o, tangentSize(b.size));
+      o += tangentSize(b.size);
+    }
+    for (std::size_t a = 0; a < previous->blocks.size(); ++a) {
+      const int oa = offset[previous->blocks[a].values];
+      g.segment(oa, at[a].second) += gp.segment(at[a].first, at[a].second);
+      for (std::size_t b = 0; b < previous->blocks.size(); ++b)
+        H.block(oa, offset[previous->blocks[b].values], at[a].second, at[b].second) +=
+            Hp.block(at[a].first, at[b].first, at[a].second, at[b].second);
+    }
+  }
   for (const auto& f : factors) {
     const int nr = f.cost->num_residuals();
     const auto& sizes = f.cost->parameter_block_sizes();
@@ -150,9 +231,6 @@ MarginalPrior marginalize(const std::vector<MarginalizationFactor>& factors, con
   const Eigen::VectorXd D = ldlt.vectorD();
   const Eigen::VectorXd Dsqrt = (D.array() > 1e-8).select(D.cwiseMax(0.0).cwiseSqrt(), 0.0);
   const Eigen::VectorXd DinvSqrt = (Dsqrt.array() > 0).select(Dsqrt.cwiseInverse(), 0.0);
-  // L^T P, with P as a matrix (Eigen's `matrix * transpositions` is not the product with P).
-  const Eigen::MatrixXd P = ldlt.transpositionsP() * Eigen::MatrixXd::Identity(k, k);
-  const Eigen::MatrixXd LtP = Eigen::MatrixXd(ldlt.matrixU()) * P;
   Eigen::VectorXd Pg = ldlt.transpositionsP() * gs;
   ldlt.matrixL().solveInPlace(Pg);
   MarginalPrior prior;
@@ -160,8 +238,18 @@ MarginalPrior marginalize(const std::vector<MarginalizationFactor>& factors, con
     prior.blocks.push_back({b, sizeOf[b]});
     prior.x0.emplace_back(b, b + sizeOf[b]);
   }
-  prior.J = Dsqrt.asDiagonal() * LtP;
   prior.r0 = DinvSqrt.asDiagonal() * Pg;
+  prior.H = 0.5 * (Hs + Hs.transpose());  // = J^T J up to the pivots dropped above
+  prior.g = gs;
+  prior.c = prior.r0.squaredNorm();
+  if (square_root) {
+    // L^T P, with P as a matrix (Eigen's `matrix * transpositions` is not the product with P).
+    const Eigen::MatrixXd P = ldlt.transpositionsP() * Eigen::MatrixXd::Identity(k, k);
+    const Eigen::MatrixXd LtP = Eigen::MatrixXd(ldlt.matrixU()) * P;
+    prior.J = Dsqrt.asDiagonal() * LtP;
+  } else {
+    prior.r0.resize(0);
+  }
   return prior;
 }
 
@@ -171,6 +259,9 @@ MarginalPrior marginalPriorOf(const StatePrior& s, double* pose, double* sb) {
   p.x0 = {std::vector<double>(s.pose0, s.pose0 + 7), std::vector<double>(s.sb0, s.sb0 + 9)};
   p.J = s.J0;
   p.r0 = s.r0;
+  p.H = p.J.transpose() * p.J;
+  p.g = p.J.transpose() * p.r0;
+  p.c = p.r0.squaredNorm();
   return p;
 }
 

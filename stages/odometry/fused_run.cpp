@@ -42,6 +42,9 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   FusedStageConfig k;
   k.fuser.window_states = c.getInt("fused.window_states");
   k.fuser.max_iterations = c.getInt("fused.max_iterations");
+  const std::string solver = c.getString("fused.solver");
+  if (solver != "dense" && solver != "ceres") throw ConfigError("odometry.fused.solver: '" + solver + "' is not dense or ceres");
+  k.fuser.dense_solver = solver == "dense";
   k.fuser.initial_trust_region = c.getDouble("fused.initial_trust_region");
   k.fuser.lio_relative_variance_share = c.getDouble("fused.lio_relative_variance_share");
   k.fuser.lio_sigma_floor_m = c.getDouble("fused.lio_sigma_floor_m");

@@ -118,6 +118,33 @@ TEST(ImuCentricFuser, TheGateDropsVioConstraintsTheLioAndTheImuContradict) {
   EXPECT_GT(noGate.final_position_error_m, 3 * withGate.final_position_error_m);
 }
 
+TEST(ImuCentricFuser, TheDenseSolverAgreesWithCeres) {
+  // The same run (LIO constraints, a VIO that lies for 3 s, the gate) with the window solved by
+  // odometry/dense_window_solver.h and by Ceres: every state agrees to a few micrometres,
+  // the biases closely, and the gate takes the same decisions.
+  FusedConfig dense;
+  FusedConfig ceres = dense;
+  ceres.dense_solver = false;
+  ASSERT_TRUE(dense.dense_solver);
+  const VioStretch v{true, 24.95, 27.95};
+  const FuserRun a = runFuser(true, 1e9, 1e9, dense, v);
+  const FuserRun b = runFuser(true, 1e9, 1e9, ceres, v);
+  ASSERT_EQ(a.out.size(), b.out.size());
+  double worst_m = 0.0, worst_rad = 0.0, worst_bias = 0.0;
+  for (std::size_t i = 0; i < a.out.size(); ++i) {
+    const ImuState& x = a.out[i].state;
+    const ImuState& y = b.out[i].state;
+    worst_m = std::max(worst_m, (x.T_world_imu.translation() - y.T_world_imu.translation()).norm());
+    worst_rad = std::max(worst_rad, Eigen::AngleAxisd(x.T_world_imu.linear().transpose() * y.T_world_imu.linear()).angle());
+    worst_bias = std::max(worst_bias, (x.accel_bias - y.accel_bias).norm());
+    EXPECT_EQ(a.out[i].diagnostics.vio_rejected, b.out[i].diagnostics.vio_rejected) << i;
+  }
+  EXPECT_LT(worst_m, 5e-5);  // measured 5e-6 m, 9e-8 rad, 2e-6 m/s^2
+  EXPECT_LT(worst_rad, 1e-6);
+  EXPECT_LT(worst_bias, 1e-4);
+  EXPECT_LT(a.final_position_error_m, 0.05);
+}
+
 TEST(ImuCentricFuser, RelativeConstraintFromAbsolutePosesKeepsOnlyWhatTheyKnow) {
   // Two poses known well except along x (degenerate): the relative constraint knows y and z
   // about as well, and x hardly at all.

@@ -152,6 +152,50 @@ TEST(WindowPrior, MarginalisingStateAndLandmarksReproducesTheJointSolution) {
   EXPECT_GT(diff, 1e-3);
 }
 
+TEST(WindowPrior, NormalEquationsEqualTheCostsInTangentCoordinates) {
+  // priorNormalEquations (the dense window solver's and marginalize's form of a prior) gives the
+  // cost and the J^T J, J^T r that the cost function's Jacobian gives on the tangent
+  // (poseTangentJacobian), away from the linearisation point.
+  MarginalPrior p;
+  double pose[7], sb[3] = {0.1, -0.2, 0.3};
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(1, 2, 3);
+  setPose(pose, T);
+  p.blocks = {{pose, 7}, {sb, 3}};
+  p.x0 = {std::vector<double>(pose, pose + 7), std::vector<double>(sb, sb + 3)};
+  p.x0[0][1] -= 0.2;
+  const Eigen::Quaterniond q0 =
+      Eigen::Quaterniond(T.linear()) * Eigen::Quaterniond(Eigen::AngleAxisd(0.08, Eigen::Vector3d(1, 0, 1).normalized()));
+  p.x0[0][3] = q0.x(), p.x0[0][4] = q0.y(), p.x0[0][5] = q0.z(), p.x0[0][6] = q0.w();
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0, 1);
+  p.J = Eigen::MatrixXd::NullaryExpr(9, 9, [&]() { return n(rng); });
+  p.r0 = Eigen::VectorXd::NullaryExpr(9, [&]() { return n(rng); });
+  p.H = p.J.transpose() * p.J;
+  p.g = p.J.transpose() * p.r0;
+  p.c = p.r0.squaredNorm();
+  std::unique_ptr<ceres::CostFunction> c(makeMarginalPriorCost(p));
+  const double* params[2] = {pose, sb};
+  Eigen::Matrix<double, 9, 7, Eigen::RowMajor> J0;
+  Eigen::Matrix<double, 9, 3, Eigen::RowMajor> J1;
+  double* jac[2] = {J0.data(), J1.data()};
+  Eigen::Matrix<double, 9, 1> r;
+  ASSERT_TRUE(c->Evaluate(params, r.data(), jac));
+  Eigen::Matrix<double, 9, 9> Jt;
+  Jt.leftCols<6>() = J0 * poseTangentJacobian(pose);
+  Jt.rightCols<3>() = J1;
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
+  double cost = 0.0;
+  priorNormalEquations(p, H, g, cost);
+  EXPECT_NEAR(cost, 0.5 * r.squaredNorm(), 1e-9 * r.squaredNorm());
+  EXPECT_NEAR(priorCost(p), cost, 1e-12 * cost);
+  EXPECT_LT((H - Jt.transpose() * Jt).norm(), 1e-9 * H.norm());
+  EXPECT_LT((g - Jt.transpose() * r).norm(), 1e-9 * g.norm());
+  EXPECT_GT((Jt.transpose() * Jt - p.H).norm(), 1e-3 * p.H.norm());  // the rotation's M matters here
+}
+
 TEST(WindowPrior, AnalyticJacobianMatchesNumeric) {
   MarginalPrior p;
   double pose[7], sb[3] = {0.1, -0.2, 0.3};
