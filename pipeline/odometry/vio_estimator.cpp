@@ -276,12 +276,27 @@ struct VioEstimator::Impl {
 
   void solve(VFrame& newest) {
     ceres::Problem problem;
-    auto* ordering = new ceres::ParameterBlockOrdering;
+    // The landmarks are added first and Ceres's own Schur ordering is used: it takes an
+    // independent set in the order the blocks were added (landmarks: few neighbours, eliminated),
+    // so it does not depend on where the heap put them. An explicit ParameterBlockOrdering sorts
+    // each group by address, which varied with the image thread's allocations: the same
+    // recording gave different rounding, and after a few hundred metres different trajectories.
+    std::vector<Feature*> used;
+    for (auto& [id, ft] : features)
+      if (usable(ft)) {
+        used.push_back(&ft);
+        problem.AddParameterBlock(&ft.inverse_depth, 1);
+      }
+    std::vector<LineLandmark*> usedLines;
+    if (config.use_lines)
+      for (auto& [id, lf] : lines)
+        if (usable(lf)) {
+          usedLines.push_back(&lf);
+          problem.AddParameterBlock(lf.line, kLineParameters, makeLineManifold());
+        }
     for (auto& f : window) {
       problem.AddParameterBlock(f->pose, 7, imu::makePoseManifold());
       problem.AddParameterBlock(f->sb, 9);
-      ordering->AddElementToGroup(f->pose, 1);
-      ordering->AddElementToGroup(f->sb, 1);
     }
     if (!prior.empty()) {
       std::vector<double*> blocks;
@@ -296,13 +311,9 @@ struct VioEstimator::Impl {
     if (posePrior)
       problem.AddResidualBlock(makePosePriorCost(posePrior->T_world_imu, sqrtInformation(posePrior->information)),
                                nullptr, newest.pose);
-    std::vector<Feature*> used;
     int factors = 0;
-    for (auto& [id, ft] : features) {
-      if (!usable(ft)) continue;
-      used.push_back(&ft);
-      problem.AddParameterBlock(&ft.inverse_depth, 1);
-      ordering->AddElementToGroup(&ft.inverse_depth, 0);
+    for (Feature* f : used) {
+      Feature& ft = *f;
       for (std::size_t k = 1; k < ft.obs.size(); ++k, ++factors)
         problem.AddResidualBlock(reprojection(ft, k), new ceres::CauchyLoss(config.cauchy_whitened), ft.obs[0].frame->pose,
                                  ft.obs[k].frame->pose, &ft.inverse_depth);
@@ -310,26 +321,15 @@ struct VioEstimator::Impl {
         problem.AddResidualBlock(makeInverseDepthPriorCost(ft.lidar_inverse_depth, ft.lidar_sqrt_information), nullptr,
                                  &ft.inverse_depth);
     }
-    std::vector<LineLandmark*> usedLines;
     int lineFactors = 0;
-    if (config.use_lines) {
-      for (auto& [id, lf] : lines) {
-        if (!usable(lf)) continue;
-        usedLines.push_back(&lf);
-        problem.AddParameterBlock(lf.line, kLineParameters, makeLineManifold());
-        ordering->AddElementToGroup(lf.line, 0);
-        for (std::size_t k = 0; k < lf.obs.size(); ++k, ++lineFactors)
-          problem.AddResidualBlock(lineCost(lf, k), new ceres::CauchyLoss(config.cauchy_whitened), lineBlocks(lf, k));
-        if (lf.lidar) problem.AddResidualBlock(lineDepthPrior(lf), nullptr, lf.line);
-      }
+    for (LineLandmark* l : usedLines) {
+      LineLandmark& lf = *l;
+      for (std::size_t k = 0; k < lf.obs.size(); ++k, ++lineFactors)
+        problem.AddResidualBlock(lineCost(lf, k), new ceres::CauchyLoss(config.cauchy_whitened), lineBlocks(lf, k));
+      if (lf.lidar) problem.AddResidualBlock(lineDepthPrior(lf), nullptr, lf.line);
     }
     ceres::Solver::Options options = solverOptions(config.max_iterations);
-    if (used.empty() && usedLines.empty()) {
-      delete ordering;
-      options.linear_solver_type = ceres::DENSE_QR;
-    } else {
-      options.linear_solver_ordering.reset(ordering);
-    }
+    if (used.empty() && usedLines.empty()) options.linear_solver_type = ceres::DENSE_QR;
     ceres::Solver::Summary summary;
     ceres::Solve(options, &problem, &summary);
     newest.diag.iterations = static_cast<int>(summary.iterations.size());
