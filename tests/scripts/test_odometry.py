@@ -169,6 +169,14 @@ class Odometry(TmpCase):
         self.assertTrue(all(len(v) == n for v in diag["columns"].values()))
         sensors = diag["columns"]["fused_sensors"]
         self.assertGreaterEqual(sensors.count("imu+lio+vio") / n, 0.8)
+        # Repeatable whatever the heap's layout: with one malloc arena the image thread's
+        # allocations interleave with the estimators', which moved the VIO's landmarks and (through
+        # an address-sorted Ceres ordering) its rounding before commit 6796935.
+        fused = (run / "frames_fused.tum").read_bytes()
+        r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--threads", "1", "--set", "odometry.mode=fused"],
+                         env_extra={"GLIBC_TUNABLES": "glibc.malloc.arena_max=1"})
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual((run / "odometry" / "frames.tum").read_bytes(), fused, "fused odometry not repeatable")
         # A fused setting out of range is a usage error naming it (checked once the inputs are
         # read), and the odometry already there is left as it was.
         before = (run / "odometry" / "frames.tum").read_bytes()
