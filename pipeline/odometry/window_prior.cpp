@@ -17,6 +17,23 @@ namespace {
 
 int tangentSize(int ambient) { return ambient == 7 ? 6 : ambient; }
 
+// A pose block's prior coordinates against x0: dx = [p - p0, 2 vec(q q0^-1)] (the sign of the
+// shorter rotation) into dx[0..5], and Mq = d dx_rotation / d q [x y z w].
+void poseDelta(const double* x, const std::vector<double>& x0, double* dx, Eigen::Matrix<double, 3, 4>& Mq) {
+  for (int i = 0; i < 3; ++i) dx[i] = x[i] - x0[i];
+  const Eigen::Quaterniond q(x[6], x[3], x[4], x[5]);
+  const Eigen::Quaterniond q0c = Eigen::Quaterniond(x0[6], x0[3], x0[4], x0[5]).conjugate();
+  const Eigen::Quaterniond dq = q * q0c;
+  const double s = dq.w() < 0 ? -2.0 : 2.0;
+  Eigen::Map<Eigen::Vector3d>(dx + 3) = s * dq.vec();
+  // d vec(q p)/d q [x y z w] for p = q0^-1: [pw I - [pv]x, pv].
+  const Eigen::Vector3d pv = q0c.vec();
+  Eigen::Matrix3d px;
+  px << 0, -pv.z(), pv.y(), pv.z(), 0, -pv.x(), -pv.y(), pv.x(), 0;
+  Mq.leftCols<3>() = s * (q0c.w() * Eigen::Matrix3d::Identity() - px);
+  Mq.col(3) = s * pv;
+}
+
 
 class MarginalPriorCost : public ceres::CostFunction {
  public:
@@ -39,18 +56,7 @@ class MarginalPriorCost : public ceres::CostFunction {
       const std::vector<double>& x0 = prior_.x0[k];
       const int o = offsets_[k];
       if (prior_.blocks[k].size == 7) {
-        for (int i = 0; i < 3; ++i) dx[o + i] = x[i] - x0[i];
-        const Eigen::Quaterniond q(x[6], x[3], x[4], x[5]);
-        const Eigen::Quaterniond q0c = Eigen::Quaterniond(x0[6], x0[3], x0[4], x0[5]).conjugate();
-        const Eigen::Quaterniond dq = q * q0c;
-        const double s = dq.w() < 0 ? -2.0 : 2.0;
-        dx.segment<3>(o + 3) = s * dq.vec();
-        // d vec(q p)/d q [x y z w] for p = q0^-1: [pw I - [pv]x, pv].
-        const Eigen::Vector3d pv = q0c.vec();
-        Eigen::Matrix3d px;
-        px << 0, -pv.z(), pv.y(), pv.z(), 0, -pv.x(), -pv.y(), pv.x(), 0;
-        M[k].leftCols<3>() = s * (q0c.w() * Eigen::Matrix3d::Identity() - px);
-        M[k].col(3) = s * pv;
+        poseDelta(x, x0, dx.data() + o, M[k]);
       } else {
         for (int i = 0; i < prior_.blocks[k].size; ++i) dx[o + i] = x[i] - x0[i];
       }
@@ -105,19 +111,9 @@ void priorNormalEquations(const MarginalPrior& prior, Eigen::MatrixXd* Hout, Eig
     const double* x = prior.blocks[k].values;
     const std::vector<double>& x0 = prior.x0[k];
     if (prior.blocks[k].size == 7) {
-      // As MarginalPriorCost: dx = [p - p0, 2 vec(q q0^-1)], and M = d dx / d dtheta at q.
-      for (int i = 0; i < 3; ++i) dx[o + i] = x[i] - x0[i];
-      const Eigen::Quaterniond q(x[6], x[3], x[4], x[5]);
-      const Eigen::Quaterniond q0c = Eigen::Quaterniond(x0[6], x0[3], x0[4], x0[5]).conjugate();
-      const Eigen::Quaterniond dq = q * q0c;
-      const double s = dq.w() < 0 ? -2.0 : 2.0;
-      dx.segment<3>(o + 3) = s * dq.vec();
-      const Eigen::Vector3d pv = q0c.vec();
-      Eigen::Matrix3d px;
-      px << 0, -pv.z(), pv.y(), pv.z(), 0, -pv.x(), -pv.y(), pv.x(), 0;
+      // As MarginalPriorCost, and M = d dx / d dtheta at q.
       Eigen::Matrix<double, 3, 4> Mq;
-      Mq.leftCols<3>() = s * (q0c.w() * Eigen::Matrix3d::Identity() - px);
-      Mq.col(3) = s * pv;
+      poseDelta(x, x0, dx.data() + o, Mq);
       rot.emplace_back(o + 3, Mq * poseTangentJacobian(x).block<4, 3>(3, 3));
       o += 6;
     } else {
