@@ -7,6 +7,10 @@
 #include <vector>
 #include <stdexcept>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
@@ -145,6 +149,39 @@ float meanDistance(const float* d2, int n, int k, double pad) {
   return static_cast<float>((sum + (k + 1 - n) * pad) / k);
 }
 
+// The values of d[0..m) at or below `limit`, copied to out in order, stopping once `want` are
+// copied (the caller knows how many there are); out has room for m + 16. With AVX-512, 16 at a
+// time (a compare, a compress into a register, one full-width store: the compress straight to
+// memory is microcoded on some CPUs); otherwise one at a time without a branch.
+#if defined(__x86_64__)
+__attribute__((target("avx512f"))) std::size_t copyAtOrBelowAvx512(const float* d, std::size_t m, float limit, std::size_t want,
+                                                                     float* out) {
+  const __m512 l = _mm512_set1_ps(limit);
+  std::size_t n = 0;
+  for (std::size_t j = 0; j < m && n < want; j += 16) {
+    const __mmask16 in = j + 16 <= m ? __mmask16(0xffff) : __mmask16((1u << (m - j)) - 1);
+    const __m512 v = _mm512_maskz_loadu_ps(in, d + j);
+    const __mmask16 keep = _mm512_mask_cmp_ps_mask(in, v, l, _CMP_LE_OQ);
+    _mm512_storeu_ps(out + n, _mm512_maskz_compress_ps(keep, v));
+    n += std::size_t(__builtin_popcount(keep));
+  }
+  return n;
+}
+#endif
+
+std::size_t copyAtOrBelow(const float* d, std::size_t m, float limit, std::size_t want, float* out) {
+#if defined(__x86_64__)
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  if (avx512) return copyAtOrBelowAvx512(d, m, limit, want, out);
+#endif
+  std::size_t n = 0;
+  for (std::size_t j = 0; j < m && n < want; ++j) {
+    out[n] = d[j];
+    n += d[j] <= limit ? 1 : 0;
+  }
+  return n;
+}
+
 // Candidate positions gathered into one contiguous block (one vectorized loop a voxel).
 struct Block {
   std::vector<float> x, y, z;
@@ -245,19 +282,20 @@ OutlierFilterResult filterOutliers(MapVoxels& voxels, const OutlierFilterConfig&
         if (count[i] >= need) li = i;
       const float limit = limits[li];
       const std::size_t want = count[li];
-      std::size_t n_sel = 0;
-      for (std::size_t j = 0; j < m && n_sel < want; ++j) {
-        const float dd = d2[j];
-        sel[n_sel] = dd;
-        n_sel += dd <= limit ? 1 : 0;
-      }
+      std::size_t n_sel = copyAtOrBelow(d2.data(), m, limit, want, sel.data());
       if (n_sel > 2 * std::size_t(need)) {
         std::nth_element(sel.begin(), sel.begin() + k, sel.begin() + n_sel);
         n_sel = need;
       }
       while (n_sel > need) {
+        // The largest kept in a register (no load through `top`), so the selects are cmovs.
         std::size_t top = 0;
-        for (std::size_t j = 1; j < n_sel; ++j) top = sel[j] > sel[top] ? j : top;
+        float largest = sel[0];
+        for (std::size_t j = 1; j < n_sel; ++j) {
+          const bool above = sel[j] > largest;
+          largest = above ? sel[j] : largest;
+          top = above ? j : top;
+        }
         sel[top] = sel[--n_sel];
       }
       if (n_sel == need) {
@@ -271,7 +309,7 @@ OutlierFilterResult filterOutliers(MapVoxels& voxels, const OutlierFilterConfig&
       const Cell& c = cells[ci];
       gather(c, 1, ci == range.begin(), near_cursor, near_block);
       const std::size_t mn = near_block.n;
-      if (d2.size() < mn) d2.resize(2 * mn), sel.resize(2 * mn);
+      if (d2.size() < mn) d2.resize(2 * mn), sel.resize(2 * mn + 16);
       bool full_ready = false;
       for (std::uint32_t q = c.begin; q < c.end; ++q) {
         const float px = index.x[q], py = index.y[q], pz = index.z[q];
@@ -289,7 +327,7 @@ OutlierFilterResult filterOutliers(MapVoxels& voxels, const OutlierFilterConfig&
         if (!full_ready) {
           gather(c, 2, !full_started, full_cursor, full_block);
           full_started = full_ready = true;
-          if (d2.size() < full_block.n) d2.resize(2 * full_block.n), sel.resize(2 * full_block.n);
+          if (d2.size() < full_block.n) d2.resize(2 * full_block.n), sel.resize(2 * full_block.n + 16);
         }
         const std::size_t m = full_block.n;
         setLadder(guess, r2);
