@@ -194,6 +194,18 @@ odometry:
     # LIO constraints from each of the last this many fused states to the new one (1: consecutive
     # frames only; more: the LIO's motion over longer spans, all registered to the same map).
     lio_span_states: 9
+    # Zero-motion constraints (relative pose identity, these sigmas) between consecutive states
+    # where the vehicle stood still: every wheel speed in the interval at or below
+    # standstill_wheel_speed_m_s and the IMU as quiet as its white noise (sample variance at most
+    # standstill_imu_variance_ratio times the noise's, accelerometer and gyroscope). Without a
+    # wheel odometer (ingest/wheel.bin), none. docs/ODOMETRY.md "Standstill".
+    standstill: true
+    standstill_wheel_speed_m_s: 0.001
+    standstill_imu_variance_ratio: 2.0
+    standstill_sigma_m: 0.001
+    standstill_sigma_rad: 0.0001
+    # and a zero-velocity factor on each such state, m/s.
+    standstill_velocity_sigma_m_s: 0.002
 
 refine:
   # Use the wheel odometer as a speed factor with an estimated scale.

@@ -16,6 +16,7 @@ add_library(metroloc_odometry STATIC
   vio_costs.cpp
   vio_estimator.cpp
   dense_window_solver.cpp
-  imu_centric_fuser.cpp)
+  imu_centric_fuser.cpp
+  standstill_detector.cpp)
 target_include_directories(metroloc_odometry PUBLIC ${PROJECT_SOURCE_DIR}/pipeline)
 target_link_libraries(metroloc_odometry PUBLIC metroloc_lidar metroloc_imu metroloc_vision Eigen3::Eigen PRIVATE Ceres::ceres metroloc::geographiclib)

@@ -35,6 +35,7 @@ struct Node : StateBlocks {
   Eigen::Vector3d g_world = Eigen::Vector3d(0, 0, -9.80665);
   std::vector<imu::ImuMeasurement> imu;        // Earth rate removed, from the previous node
   std::vector<StoredConstraint> constraints;  // ending here
+  bool standstill = false;                     // a zero-velocity factor on this node
   FusedDiagnostics diag;
 };
 
@@ -129,6 +130,7 @@ struct ImuCentricFuser::Impl {
       Node& a = *window[k - 1];
       Node& b = *window[k];
       solver.addFactor(makeImuCost(b.pre.get(), b.g_world), {a.pose, a.sb, b.pose, b.sb});
+      if (b.standstill) solver.addFactor(makeZeroVelocityCost(config.standstill_velocity_sigma_m_s), {b.sb});
       for (const auto& c : b.constraints)
         if (Node* from = nodeAt(c.t_from_s))
           solver.addFactor(makeRelativePoseCost(c.T_from_to, c.sqrt_information), {from->pose, b.pose});
@@ -147,6 +149,7 @@ struct ImuCentricFuser::Impl {
       Node& a = *window[k - 1];
       Node& b = *window[k];
       problem.AddResidualBlock(makeImuCost(b.pre.get(), b.g_world), nullptr, a.pose, a.sb, b.pose, b.sb);
+      if (b.standstill) problem.AddResidualBlock(makeZeroVelocityCost(config.standstill_velocity_sigma_m_s), nullptr, b.sb);
       for (const auto& c : b.constraints)
         if (Node* from = nodeAt(c.t_from_s))
           problem.AddResidualBlock(makeRelativePoseCost(c.T_from_to, c.sqrt_information), nullptr,
@@ -191,6 +194,7 @@ struct ImuCentricFuser::Impl {
                             }),
              cs.end());
     for (const auto& c : cs) n.diag.sensors |= c.sensor;
+    if (n.standstill) n.diag.sensors |= kSensorStandstill;
     n.diag.vio_rejected = static_cast<int>(before - cs.size());
     return cs.size() != before;
   }
@@ -218,6 +222,10 @@ struct ImuCentricFuser::Impl {
       Node& b = *window[1];
       costs.emplace_back(makeImuCost(b.pre.get(), b.g_world));
       factors.push_back({costs.back().get(), nullptr, {a.pose, a.sb, b.pose, b.sb}});
+      if (a.standstill) {  // its information stays in the prior
+        costs.emplace_back(makeZeroVelocityCost(config.standstill_velocity_sigma_m_s));
+        factors.push_back({costs.back().get(), nullptr, {a.sb}});
+      }
       for (std::size_t k = 1; k < window.size(); ++k)
         for (const auto& c : window[k]->constraints)
           if (std::abs(c.t_from_s - a.t_s) < 1e-6) {
@@ -259,7 +267,8 @@ void ImuCentricFuser::addImu(const imu::ImuMeasurement& m) {
   impl_->imu.push_back(m);
 }
 
-std::vector<FusedOutput> ImuCentricFuser::addState(double t_s, const std::vector<RelativePoseConstraint>& constraints) {
+std::vector<FusedOutput> ImuCentricFuser::addState(double t_s, const std::vector<RelativePoseConstraint>& constraints,
+                                                   bool standstill) {
   Impl& I = *impl_;
   const Node& last = *I.window.back();
   if (t_s <= last.t_s + 1e-9) return {};
@@ -271,6 +280,8 @@ std::vector<FusedOutput> ImuCentricFuser::addState(double t_s, const std::vector
   n->g_world = step.g_world;
   n->imu = std::move(step.slice);
   n->diag.t_s = t_s;
+  n->standstill = standstill;
+  if (standstill) n->diag.sensors |= kSensorStandstill;
   for (const auto& c : constraints)
     if (std::abs(c.t_to_s - t_s) < 1e-6 && I.nodeAt(c.t_from_s)) {
       n->constraints.emplace_back(c);

@@ -52,10 +52,16 @@ struct FusedConfig {
   // model, not its own covariance: a VIO that has lost scale or left the track in the dark still
   // calls itself visually constrained, and the LIO and the IMU outvote it here. 0: no gate.
   double vio_gate_chi2 = 22.46;
+  // A state added as standing still (addState's `standstill`: the stage's wheel odometer and IMU,
+  // odometry/standstill_detector.h) gets a zero-velocity factor with this sigma, m/s: the
+  // relative constraints between states 0.1 s apart cannot hold a slow creep (docs/ODOMETRY.md).
+  double standstill_velocity_sigma_m_s = 0.002;
 };
 
 // Which sensors constrained a state (besides the IMU, which always does).
-enum SensorBits : std::uint8_t { kSensorLio = 1, kSensorVio = 2 };
+// kSensorStandstill: the stage's zero-motion constraint where the vehicle stood still
+// (odometry/standstill_detector.h).
+enum SensorBits : std::uint8_t { kSensorLio = 1, kSensorVio = 2, kSensorStandstill = 4 };
 
 // A relative-pose measurement between the states at t_from_s and t_to_s: T_from_to =
 // T_world_from^-1 T_world_to, information in [translation in the from frame (1/m^2), rotation
@@ -113,7 +119,10 @@ class ImuCentricFuser {
   // A new state at t_s (after the newest), predicted by the IMU, with the constraints that end at
   // it (each from a state still in the window; others are ignored). Solves the window; returns
   // the states that left it (zero or one).
-  std::vector<FusedOutput> addState(double t_s, const std::vector<RelativePoseConstraint>& constraints);
+  // `standstill`: the vehicle stood still from the newest state to this one; the new state gets a
+  // zero-velocity factor (FusedConfig::standstill_velocity_sigma_m_s).
+  std::vector<FusedOutput> addState(double t_s, const std::vector<RelativePoseConstraint>& constraints,
+                                    bool standstill = false);
   std::vector<FusedOutput> flush();
 
   // The newest window state (after the last solve) and the IMU propagation from it to t_s.

@@ -29,5 +29,7 @@ ceres::CostFunction* makeStatePriorCost(const StatePrior& prior);
 // odometry/relative_pose_factor.h: two pose blocks [i, j].
 ceres::CostFunction* makeRelativePoseCost(const Eigen::Isometry3d& T_i_j, const Eigen::Matrix<double, 6, 6>& sqrt_information);
 ceres::CostFunction* makeImuCost(const imu::ImuPreintegrator* pre, const Eigen::Vector3d& g_world);
+// Zero velocity on a speed-and-biases block ([v_world, accel bias, gyro bias]): residual v / sigma.
+ceres::CostFunction* makeZeroVelocityCost(double sigma_m_s);
 
 }  // namespace metroloc::odometry

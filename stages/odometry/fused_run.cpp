@@ -17,6 +17,7 @@
 #include "formats/rig_pose.h"
 #include "lio_output_writer.h"
 #include "odometry/imu_centric_fuser.h"
+#include "odometry/standstill_detector.h"
 #include "odometry_run.h"
 #include "stagekit/errors.h"
 
@@ -36,6 +37,11 @@ struct FusedStageConfig {
   double vio_wait_s = 1.0;
   int lio_span_states = 1;
   int vio_restart_after = 10;  // consecutive gated VIO constraints before the VIO restarts (0: never)
+  // Zero-motion constraints between consecutive states where the vehicle stood still (wheel
+  // odometer and IMU, odometry/standstill_detector.h): sigmas of the relative pose.
+  bool standstill = true;
+  odometry::StandstillConfig standstill_detector;
+  double standstill_sigma_m = 0.001, standstill_sigma_rad = 0.0001;
 };
 
 FusedStageConfig fusedConfigOf(const Config& c) {
@@ -63,6 +69,12 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   k.lio_span_states = c.getInt("fused.lio_span_states");
   k.vio_restart_after = c.getInt("fused.vio_restart_after");
   if (k.vio_restart_after < 0) throw ConfigError("odometry.fused.vio_restart_after: must be >= 0 (0: never)");
+  k.standstill = c.getBool("fused.standstill");
+  k.standstill_detector.wheel_speed_m_s = c.getDouble("fused.standstill_wheel_speed_m_s");
+  k.standstill_detector.imu_variance_ratio = c.getDouble("fused.standstill_imu_variance_ratio");
+  k.standstill_sigma_m = c.getDouble("fused.standstill_sigma_m");
+  k.standstill_sigma_rad = c.getDouble("fused.standstill_sigma_rad");
+  k.fuser.standstill_velocity_sigma_m_s = c.getDouble("fused.standstill_velocity_sigma_m_s");
   auto positive = [](double v, const char* key) {
     if (!(v > 0)) throw ConfigError(std::string("odometry.fused.") + key + ": must be > 0");
   };
@@ -77,6 +89,11 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   positive(k.fuser.prediction_velocity_sigma_m_s, "prediction_velocity_sigma_m_s");
   positive(k.vio_wait_s, "vio_wait_s");
   positive(k.lio_span_states, "lio_span_states");
+  positive(k.standstill_detector.wheel_speed_m_s, "standstill_wheel_speed_m_s");
+  positive(k.standstill_detector.imu_variance_ratio, "standstill_imu_variance_ratio");
+  positive(k.standstill_sigma_m, "standstill_sigma_m");
+  positive(k.standstill_sigma_rad, "standstill_sigma_rad");
+  positive(k.fuser.standstill_velocity_sigma_m_s, "standstill_velocity_sigma_m_s");
   if (k.fuser.vio_sigma_per_m < 0) throw ConfigError("odometry.fused.vio_sigma_per_m: must be >= 0");
   if (!(k.fuser.vio_gate_chi2 >= 0)) throw ConfigError("odometry.fused.vio_gate_chi2: must be >= 0 (0: no gate)");
   return k;
@@ -160,6 +177,18 @@ void runFusedOdometry(StageContext& ctx) {
   if (frames.empty()) throw InputError((ingestDir / "lidar_index.bin").string() + ": no LiDAR frames");
   if (imuAll.size() < 2) throw InputError((ingestDir / "imu.bin").string() + ": fewer than two IMU samples");
   if (images.empty()) ctx.warn((ingestDir / "camera_index.bin").string() + ": no camera images: the VIO constrains nothing");
+  // Standstill: the wheel speeds and the IMU readings, in time order.
+  std::vector<odometry::WheelSample> wheel;
+  std::vector<imu::ImuMeasurement> imuForStandstill;
+  if (fusedCfg.standstill) {
+    if (in.hasWheel()) {
+      for (const auto& w : in.wheel()) wheel.push_back({w.t_s, w.speed_m_s});
+      imuForStandstill.reserve(imuAll.size());
+      for (const auto& s : imuAll) imuForStandstill.push_back(measurementOf(s));
+    } else {
+      ctx.warn((ingestDir / "wheel.bin").string() + ": no wheel speeds: no standstill constraints (odometry.fused.standstill)");
+    }
+  }
 
   std::size_t first = 0;
   while (first < frames.size() && frames[first].t_start_s < imuAll.front().t_s) ++first;
@@ -189,6 +218,7 @@ void runFusedOdometry(StageContext& ctx) {
     vio.initialize(s, start.sigmas);
   }
   ImuCentricFuser fuser(fusedCfg.fuser, noise, earth);
+  const odometry::StandstillDetector standstill(fusedCfg.standstill_detector, noise);
   fuser.initialize(start.state, start.sigmas);
   LioOutputWriter writer(ctx.out(), cfg.getBool("write_features"), earth);
 
@@ -203,7 +233,7 @@ void runFusedOdometry(StageContext& ctx) {
   std::vector<double> fusedT, fusedSolveMs, predictMs;
   std::vector<std::uint8_t> fusedBits;
   nlohmann::json sensorsCol = nlohmann::json::array(), solveCol = nlohmann::json::array();
-  nlohmann::json vioChi2Col = nlohmann::json::array();
+  nlohmann::json vioChi2Col = nlohmann::json::array(), standstillCol = nlohmann::json::array();
   std::size_t vioRejected = 0;
   double streamTime = start.state.t_s;
   int vioRejectedInARow = 0;           // fused states in a row whose VIO constraint the gate dropped
@@ -227,6 +257,7 @@ void runFusedOdometry(StageContext& ctx) {
       sensorsCol.push_back(sensorsName(f.diagnostics.sensors));
       solveCol.push_back(f.diagnostics.time_solve_ms + f.diagnostics.time_marginalize_ms);
       vioChi2Col.push_back(f.diagnostics.vio_chi2);
+      standstillCol.push_back((f.diagnostics.sensors & odometry::kSensorStandstill) != 0);
       vioRejected += f.diagnostics.vio_rejected;
     }
   };
@@ -263,12 +294,17 @@ void runFusedOdometry(StageContext& ctx) {
                                                   fusedCfg.fuser.vio_sigma_m + fusedCfg.fuser.vio_sigma_per_m * dist,
                                                   fusedCfg.fuser.vio_sigma_rad));
       }
+      const bool still = !wheel.empty() && standstill.stillOver(wheel, imuForStandstill, t0, t);
+      if (still)
+        cs.push_back(odometry::relativeWithSigmas(odometry::kSensorStandstill, t0, Eigen::Isometry3d::Identity(), t,
+                                                  Eigen::Isometry3d::Identity(), fusedCfg.standstill_sigma_m,
+                                                  fusedCfg.standstill_sigma_rad));
       prevLio->state = o.state, prevLio->lidar = o.lidar;
       lioFused.emplace_back(o.state, o.lidar);
       while (static_cast<int>(lioFused.size()) > fusedCfg.lio_span_states) lioFused.pop_front();
       lioPending.push_back(std::move(o));
       lioUnfused.pop_front();
-      writeFused(fuser.addState(t, cs));
+      writeFused(fuser.addState(t, cs, still));
       const odometry::FusedDiagnostics nd = fuser.newestDiagnostics();
       if (nd.vio_rejected > 0)
         ++vioRejectedInARow;
@@ -386,6 +422,7 @@ void runFusedOdometry(StageContext& ctx) {
   writer.addColumn("fused_sensors", sensorsCol);
   writer.addColumn("fused_time_ms", solveCol);
   writer.addColumn("fused_vio_chi2", vioChi2Col);
+  writer.addColumn("fused_standstill", standstillCol);
   const nlohmann::json vioGaps = gapsWithout(fusedT, fusedBits, odometry::kSensorVio);
   const nlohmann::json lioGaps = gapsWithout(fusedT, fusedBits, odometry::kSensorLio);
   writer.addField("fused_gaps", {{"vio", vioGaps}, {"lio", lioGaps}});
@@ -393,16 +430,18 @@ void runFusedOdometry(StageContext& ctx) {
   writer.finish(start);
   writeVioDiagnostics(ctx.out() / "vio_diagnostics.json", vioDiag, vioBiases);
 
-  std::size_t withLio = 0, withVio = 0, imuOnly = 0;
+  std::size_t withLio = 0, withVio = 0, imuOnly = 0, still = 0;
   for (auto b : fusedBits) {
     withLio += (b & odometry::kSensorLio) != 0;
     withVio += (b & odometry::kSensorVio) != 0;
-    imuOnly += b == 0;
+    still += (b & odometry::kSensorStandstill) != 0;
+    imuOnly += (b & (odometry::kSensorLio | odometry::kSensorVio)) == 0;
   }
   ctx.count("frames", static_cast<double>(fusedBits.size()));
   ctx.count("frames_lio_constrained", static_cast<double>(withLio));
   ctx.count("frames_vio_constrained", static_cast<double>(withVio));
   ctx.count("frames_imu_only", static_cast<double>(imuOnly));
+  ctx.count("frames_standstill", static_cast<double>(still));
   ctx.count("vio_constraints_rejected", static_cast<double>(vioRejected));
   ctx.count("vio_restarts", static_cast<double>(vioRestarts.size()));
   for (const double tr : vioRestarts)

@@ -4,6 +4,8 @@
 // gives a state at every time, carried by the IMU; its prediction is the IMU propagation.
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include "imu/imu_fixture.h"
 #include "odometry/imu_centric_fuser.h"
 
@@ -157,6 +159,57 @@ TEST(ImuCentricFuser, RelativeConstraintFromAbsolutePosesKeepsOnlyWhatTheyKnow) 
   EXPECT_LT(c.information(0, 0), 1.0);
   EXPECT_GT(c.information(1, 1), 1e5 / 2.5);
   EXPECT_LT(c.information(1, 1), 1e6 / 2);
+}
+
+}  // namespace
+}  // namespace metroloc::odometry
+
+namespace metroloc::odometry {
+namespace {
+
+// The start dwell of the test line (at rest from 0 to 5 s) with an accelerometer bias the fuser
+// does not know and weak relative constraints (5 mm, as the LIO's along a tunnel) that creep at
+// 1.5 mm/s, as the LIO did at the demo's station (docs/ODOMETRY.md "Standstill"): the largest
+// position error over the states, with or without the states marked as standing still.
+double standstillRunError(bool standstill, const FusedConfig& config = {}) {
+  imu::testing::ImuRun run;
+  const imu::EarthModel earth(30.5, 114.3, 20.0, false, false);
+  std::vector<imu::ImuMeasurement> imu = run.readings(0.0, 5.0);
+  for (auto& m : imu) m.accel_m_s2 += Eigen::Vector3d(0.004, -0.003, 0.0);
+  ImuCentricFuser fuser(config, imu::ImuNoise{}, earth);
+  ImuState start;
+  start.t_s = 0.0;
+  start.T_world_imu = run.pose(0.0);
+  StateSigmas sig;
+  sig.accel_bias_m_s2 = 0.01;
+  fuser.initialize(start, sig);
+  for (const auto& m : imu) fuser.addImu(m);
+  std::vector<FusedOutput> out;
+  for (int k = 1; k <= 49; ++k) {
+    const double t0 = 0.1 * (k - 1), t1 = 0.1 * k;
+    Eigen::Isometry3d from = run.pose(t0), to = run.pose(t1);
+    from.translation().x() += 0.0015 * t0, to.translation().x() += 0.0015 * t1;
+    std::vector<RelativePoseConstraint> cs = {relativeWithSigmas(kSensorLio, t0, from, t1, to, 0.005, 0.001)};
+    for (auto& o : fuser.addState(t1, cs, standstill)) out.push_back(std::move(o));
+  }
+  for (auto& o : fuser.flush()) out.push_back(std::move(o));
+  double worst = 0.0;
+  for (const auto& o : out) {
+    worst = std::max(worst, (o.state.T_world_imu.translation() - run.pose(o.state.t_s).translation()).norm());
+    if (o.state.t_s > 0.05) EXPECT_EQ((o.diagnostics.sensors & kSensorStandstill) != 0, standstill);
+  }
+  return worst;
+}
+
+TEST(ImuCentricFuser, StandstillHoldsTheStateWhereRelativeConstraintsLetItCreep) {
+  const double still = standstillRunError(true);
+  const double moving = standstillRunError(false);
+  EXPECT_LT(still, 0.0005);
+  EXPECT_GT(moving, 0.004);  // following the creep: 7 mm by 4.9 s
+  FusedConfig ceres;
+  ceres.dense_solver = false;
+  EXPECT_NEAR(standstillRunError(true, ceres), still, 1e-4);
+  std::cout << "standstill: largest error " << still << " m; without: " << moving << " m\n";
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 outputs and their schemas, and the errors. The runs are a shortened, lighter demo (the same
 noise, scene and motion model; fewer LiDAR points), so the accuracy bound is the exp1 target's
 drift rate (LIO 0.30 m, VIO 1.0 m over 420 m) applied to the run's length, not a looser number."""
+import bisect
 import json
+import math
 import shutil
 import unittest
 
@@ -169,6 +171,22 @@ class Odometry(TmpCase):
         self.assertTrue(all(len(v) == n for v in diag["columns"].values()))
         sensors = diag["columns"]["fused_sensors"]
         self.assertGreaterEqual(sensors.count("imu+lio+vio") / n, 0.8)
+        # Standstill (odometry.fused.standstill): the demo stands still at its start, its station
+        # and its end (a third of its frames); a zero-motion constraint only where the truth stands.
+        truth_t, truth_p = [], []
+        for l in (run / "truth" / "trajectory.tum").read_text().splitlines():
+            if l and not l.startswith("#"):
+                f = l.split()
+                truth_t.append(float(f[0])), truth_p.append([float(x) for x in f[1:4]])
+        def truth_speed(t):
+            i = min(max(bisect.bisect_left(truth_t, t), 1), len(truth_t) - 1)
+            return math.dist(truth_p[i], truth_p[i - 1]) / (truth_t[i] - truth_t[i - 1])
+        still = [t for t, s in zip(diag["columns"]["t_s"], diag["columns"]["fused_standstill"]) if s]
+        self.assertGreater(len(still) / n, 0.2)
+        self.assertLess(len(still) / n, 0.45)
+        self.assertLess(max(truth_speed(t) for t in still), 0.01)
+        manifest = json.loads((run / "odometry" / "manifest.json").read_text())
+        self.assertEqual(manifest["counts"]["frames_standstill"], len(still))
         # Repeatable whatever the heap's layout: with one malloc arena the image thread's
         # allocations interleave with the estimators', which moved the VIO's landmarks and (through
         # an address-sorted Ceres ordering) its rounding before commit 6796935.
@@ -182,7 +200,9 @@ class Odometry(TmpCase):
         before = (run / "odometry" / "frames.tum").read_bytes()
         for key, bad in (("initial_trust_region", "0"), ("initial_trust_region", "-1"),
                          ("initial_trust_region", "nan"), ("vio_gate_chi2", "-1"), ("vio_gate_chi2", "nan"),
-                         ("vio_restart_after", "-1"), ("feedback_scale_lio", "2"), ("feedback_scale_vio", "-0.5")):
+                         ("vio_restart_after", "-1"), ("feedback_scale_lio", "2"), ("feedback_scale_vio", "-0.5"),
+                         ("standstill_sigma_m", "0"), ("standstill_velocity_sigma_m_s", "-1"),
+                         ("standstill_wheel_speed_m_s", "0"), ("standstill_imu_variance_ratio", "nan")):
             r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--set", "odometry.mode=fused",
                               "--set", f"odometry.fused.{key}={bad}"])
             self.assertEqual(r.returncode, 2, f"{key}={bad}: {r.stderr}")
