@@ -108,8 +108,10 @@ TEST(ImuCentricFuser, TheGateDropsVioConstraintsTheLioAndTheImuContradict) {
     const bool bad = o.state.t_s > v.bad0 && o.state.t_s <= v.bad1;
     rejected += o.diagnostics.vio_rejected;
     if (!bad) rejectedOutside += o.diagnostics.vio_rejected;
-    if (bad) EXPECT_FALSE(o.diagnostics.sensors & kSensorVio) << o.state.t_s;
-    if (bad) EXPECT_GT(o.diagnostics.vio_chi2, gated.vio_gate_chi2) << o.state.t_s;
+    if (bad) {
+      EXPECT_FALSE(o.diagnostics.sensors & kSensorVio) << o.state.t_s;
+      EXPECT_GT(o.diagnostics.vio_chi2, gated.vio_gate_chi2) << o.state.t_s;
+    }
     vioBits += (o.diagnostics.sensors & kSensorVio) != 0;
   }
   EXPECT_EQ(rejected, 30);
@@ -196,7 +198,9 @@ double standstillRunError(bool standstill, const FusedConfig& config = {}) {
   double worst = 0.0;
   for (const auto& o : out) {
     worst = std::max(worst, (o.state.T_world_imu.translation() - run.pose(o.state.t_s).translation()).norm());
-    if (o.state.t_s > 0.05) EXPECT_EQ((o.diagnostics.sensors & kSensorStandstill) != 0, standstill);
+    if (o.state.t_s > 0.05) {
+      EXPECT_EQ((o.diagnostics.sensors & kSensorStandstill) != 0, standstill);
+    }
   }
   return worst;
 }
