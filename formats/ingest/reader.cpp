@@ -204,6 +204,17 @@ void IngestReader::releaseLidarPoints(std::size_t first, std::size_t last) const
   if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_DONTNEED);
 }
 
+void IngestReader::releaseCameraImages(std::size_t first, std::size_t last) const {
+  const auto& index = impl_->cameraIndex.records;
+  if (first >= last || last > index.size()) return;
+  const auto* begin = impl_->cameraBlobs.records.data() + index[first].offset;
+  const auto* end = impl_->cameraBlobs.records.data() + index[last - 1].offset + index[last - 1].bytes;
+  const std::uintptr_t page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+  const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(begin) + page - 1) / page * page;
+  const std::uintptr_t b = reinterpret_cast<std::uintptr_t>(end) / page * page;
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_DONTNEED);
+}
+
 Records<LidarPoint> IngestReader::lidarPoints(std::size_t frame) const {
   const auto& index = impl_->lidarIndex.records;
   if (frame >= index.size()) throw std::out_of_range("IngestReader::lidarPoints: frame " + std::to_string(frame));

@@ -63,6 +63,8 @@ class IngestReader {
   bool hasCamera() const;
   Records<CameraImageEntry> cameraImages() const;
   Records<std::uint8_t> cameraImageBytes(std::size_t image) const;
+  // Lets the kernel drop the mapped pages of images [first, last), as releaseLidarPoints.
+  void releaseCameraImages(std::size_t first, std::size_t last) const;
   // The image closest in time to t_s; nullopt when there are none.
   std::optional<std::size_t> cameraImageNearest(double t_s) const;
 

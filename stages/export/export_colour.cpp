@@ -74,6 +74,12 @@ void ExportColour::colourSweep(double t0, double t1, const mapping::TrajectorySa
     if (!near || std::abs(stamps_[*near] - mid) > 0.05) return;
     a = *near, b = *near + 1;
   }
+  // The images before this sweep's are not read again: their pages of the mapped camera.bin go
+  // back to the kernel (on exp3-long-run they were most of the 1 GB of file pages in the peak).
+  if (a > released_ + 50) {
+    in_.releaseCameraImages(released_, a);
+    released_ = a;
+  }
   const std::size_t n = points.size();
   positions_.resize(n);
   for (std::size_t i = 0; i < n; ++i) positions_[i] = points[i].p;

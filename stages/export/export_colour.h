@@ -40,6 +40,7 @@ class ExportColour {
   std::vector<std::uint16_t> sums_;  // 3 a point
   std::vector<std::uint8_t> views_;
   std::uint64_t used_ = 0, unreadable_ = 0, no_pose_ = 0, coloured_ = 0;
+  std::size_t released_ = 0;  // images before this one: their mapped pages released (the sweeps go forward)
 };
 
 }  // namespace metroloc

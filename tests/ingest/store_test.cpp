@@ -155,6 +155,28 @@ TEST(IngestStore, RoundTripsEveryStreamExactly) {
   }
 }
 
+TEST(IngestStore, ReleasedPagesReadBackTheSameBytes) {
+  // releaseLidarPoints / releaseCameraImages drop mapped pages of a read-only file: what is read
+  // after is what was written (the kernel maps the pages again), and out-of-range calls do nothing.
+  const fs::path dir = makeTempDir("store");
+  const Written w = writeRandom(dir, 7);
+  const IngestReader r(dir);
+  r.releaseLidarPoints(0, r.lidarFrames().size());
+  r.releaseCameraImages(0, r.cameraImages().size());
+  r.releaseCameraImages(3, 1);
+  r.releaseCameraImages(0, r.cameraImages().size() + 5);
+  for (std::size_t f = 0; f < w.frames.size(); ++f) {
+    const auto pts = r.lidarPoints(f);
+    ASSERT_EQ(pts.size(), w.points[f].size());
+    for (std::size_t k = 0; k < pts.size(); ++k) ASSERT_TRUE(sameBytes(pts[k], w.points[f][k]));
+  }
+  for (std::size_t i = 0; i < w.images.size(); ++i) {
+    const auto bytes = r.cameraImageBytes(i);
+    ASSERT_EQ(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), w.imageBytes[i]);
+  }
+  fs::remove_all(dir);
+}
+
 TEST(IngestStore, TimeLookupsMatchBruteForce) {
   for (unsigned seed : {4u, 5u, 6u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
