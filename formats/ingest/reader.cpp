@@ -191,28 +191,31 @@ Records<ImuSample> IngestReader::imuBetween(double t0_s, double t1_s) const { re
 
 Records<LidarFrameEntry> IngestReader::lidarFrames() const { return impl_->lidarIndex.records; }
 
-void IngestReader::releaseLidarPoints(std::size_t first, std::size_t last) const {
-  const auto& index = impl_->lidarIndex.records;
-  if (first >= last || last > index.size()) return;
-  const auto* begin = reinterpret_cast<const std::uint8_t*>(impl_->lidarPoints.records.data() + index[first].first_point);
-  const auto* end = reinterpret_cast<const std::uint8_t*>(impl_->lidarPoints.records.data() + index[last - 1].first_point +
-                                                          index[last - 1].point_count);
+namespace {
+
+// The whole pages of a mapped, read-only file between begin and end go back to the kernel: clean
+// pages, so dropping them loses nothing, and a later read maps them again.
+void releaseMappedPages(const void* begin, const void* end) {
   const std::uintptr_t page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
   const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(begin) + page - 1) / page * page;
   const std::uintptr_t b = reinterpret_cast<std::uintptr_t>(end) / page * page;
-  // Clean, read-only file pages: dropping them loses nothing, a later read maps them again.
   if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_DONTNEED);
+}
+
+}  // namespace
+
+void IngestReader::releaseLidarPoints(std::size_t first, std::size_t last) const {
+  const auto& index = impl_->lidarIndex.records;
+  if (first >= last || last > index.size()) return;
+  releaseMappedPages(impl_->lidarPoints.records.data() + index[first].first_point,
+                     impl_->lidarPoints.records.data() + index[last - 1].first_point + index[last - 1].point_count);
 }
 
 void IngestReader::releaseCameraImages(std::size_t first, std::size_t last) const {
   const auto& index = impl_->cameraIndex.records;
   if (first >= last || last > index.size()) return;
-  const auto* begin = impl_->cameraBlobs.records.data() + index[first].offset;
-  const auto* end = impl_->cameraBlobs.records.data() + index[last - 1].offset + index[last - 1].bytes;
-  const std::uintptr_t page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
-  const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(begin) + page - 1) / page * page;
-  const std::uintptr_t b = reinterpret_cast<std::uintptr_t>(end) / page * page;
-  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_DONTNEED);
+  releaseMappedPages(impl_->cameraBlobs.records.data() + index[first].offset,
+                     impl_->cameraBlobs.records.data() + index[last - 1].offset + index[last - 1].bytes);
 }
 
 Records<LidarPoint> IngestReader::lidarPoints(std::size_t frame) const {
