@@ -184,6 +184,12 @@ odometry:
     # After this many fused states in a row whose VIO constraint the gate dropped, the VIO starts
     # again from the fused state (0: never): a VIO that has left the track does not find it again.
     vio_restart_after: 10
+    # After each solve, move the window back rigidly (a rotation about the vertical and a shift)
+    # so that its oldest state keeps its position and yaw, which nothing in the window but the
+    # marginal prior observes (VINS-Mono's re-anchoring). It stops the window sliding under the
+    # prior's pull (exp1 seed 112: a 0.23 m jump) but also the smoother's useful corrections of
+    # the position (demo seeds: 0.039 m ATE against 0.022 m without it). docs/ODOMETRY.md "Window slides".
+    hold_gauge: false
     feedback: true
     # The feedback's weight in each estimator: the prediction's information times this (0: none
     # to that estimator). The estimators already hold their own IMU factors, so the prediction

@@ -289,8 +289,12 @@ std::vector<FusedOutput> ImuCentricFuser::addState(double t_s, const std::vector
     }
   Node& fresh = *n;
   I.window.push_back(std::move(n));
+  const StateBlocks& oldest = *I.window.front();
+  const Eigen::Vector3d p_oldest(oldest.pose[0], oldest.pose[1], oldest.pose[2]);
+  const double yaw_oldest = yawOf(oldest);
   fresh.diag.iterations = I.solve();
   if (I.gateVio(fresh)) fresh.diag.iterations += I.solve();
+  if (I.config.hold_gauge) restoreOldestPositionAndYaw(I.window, p_oldest, yaw_oldest);
   repropagateIfBiasesMoved(I.window);
   fresh.diag.time_solve_ms = msSince(t0);
   // Raw IMU before the newest node is no longer needed (predictions start there).

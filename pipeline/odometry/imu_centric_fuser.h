@@ -56,6 +56,13 @@ struct FusedConfig {
   // odometry/standstill_detector.h) gets a zero-velocity factor with this sigma, m/s: the
   // relative constraints between states 0.1 s apart cannot hold a slow creep (docs/ODOMETRY.md).
   double standstill_velocity_sigma_m_s = 0.002;
+  // After each solve, move the window back rigidly (about the vertical) so that its oldest state
+  // keeps its position and yaw, as VINS-Mono re-anchors its window. Nothing in the window observes
+  // them but the marginal prior, whose pull can slide the whole window and make the fixed-lag
+  // output jump (exp1 seed 112: 0.23 m in one update); but that pull also carries the smoother's
+  // correction of the position from newer velocity information, which the demo runs gain from.
+  // Off by default (docs/ODOMETRY.md "Window slides").
+  bool hold_gauge = false;
 };
 
 // Which sensors constrained a state (besides the IMU, which always does).

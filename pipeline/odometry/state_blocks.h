@@ -54,6 +54,32 @@ void repropagateIfBiasesMoved(Window& window) {
   }
 }
 
+// Yaw of a state about the world's z axis (the vertical, up to the plumb line's deflection).
+inline double yawOf(const StateBlocks& x) {
+  const Eigen::Matrix3d R = x.T().linear();
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+// Moves a window (pointers to StateBlocks, oldest first) rigidly, by a rotation about the vertical
+// through its oldest state and a shift, so that the oldest state has position p_m and yaw
+// yaw_rad again. Velocities turn with the window; biases do not change. A window whose factors see
+// only relative motion and gravity does not observe these four degrees of freedom (its gauge);
+// VINS-Mono re-anchors its window in the same way after each solve (FusedConfig::hold_gauge).
+template <class Window>
+void restoreOldestPositionAndYaw(Window& window, const Eigen::Vector3d& p_m, double yaw_rad) {
+  const StateBlocks& oldest = *window.front();
+  const Eigen::Vector3d p_now(oldest.pose[0], oldest.pose[1], oldest.pose[2]);
+  const Eigen::Quaterniond qz(Eigen::AngleAxisd(yaw_rad - yawOf(oldest), Eigen::Vector3d::UnitZ()));
+  const Eigen::Matrix3d Rz = qz.toRotationMatrix();
+  for (auto& x : window) {
+    Eigen::Map<Eigen::Vector3d> p(x->pose), v(x->sb);
+    p = Rz * (p - p_now) + p_m;
+    v = Rz * v;
+    const Eigen::Quaterniond q = (qz * Eigen::Quaterniond(x->pose[6], x->pose[3], x->pose[4], x->pose[5])).normalized();
+    x->pose[3] = q.x(), x->pose[4] = q.y(), x->pose[5] = q.z(), x->pose[6] = q.w();
+  }
+}
+
 // The start's prior on a state: at its values, with the sigmas (rotation in the world frame,
 // left perturbation: roll and pitch about world x and y, yaw about z).
 inline StatePrior startPrior(const StateBlocks& x, const StateSigmas& s) {

@@ -60,6 +60,7 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   k.fuser.vio_sigma_rad = c.getDouble("fused.vio_sigma_rad");
   k.fuser.prediction_velocity_sigma_m_s = c.getDouble("fused.prediction_velocity_sigma_m_s");
   k.fuser.vio_gate_chi2 = c.getDouble("fused.vio_gate_chi2");
+  k.fuser.hold_gauge = c.getBool("fused.hold_gauge");
   k.feedback = c.getBool("fused.feedback");
   k.feedback_scale_lio = c.getDouble("fused.feedback_scale_lio");
   k.feedback_scale_vio = c.getDouble("fused.feedback_scale_vio");

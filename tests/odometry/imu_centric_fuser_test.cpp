@@ -8,6 +8,7 @@
 
 #include "imu/imu_fixture.h"
 #include "odometry/imu_centric_fuser.h"
+#include "odometry/state_blocks.h"
 
 namespace metroloc::odometry {
 namespace {
@@ -214,6 +215,79 @@ TEST(ImuCentricFuser, StandstillHoldsTheStateWhereRelativeConstraintsLetItCreep)
   ceres.dense_solver = false;
   EXPECT_NEAR(standstillRunError(true, ceres), still, 1e-4);
   std::cout << "standstill: largest error " << still << " m; without: " << moving << " m\n";
+}
+
+double yawOf(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+
+TEST(ImuCentricFuser, RestoringTheOldestStateUndoesARigidSlideOfTheWindow) {
+  // Three states along the test line, slid together by a turn of 0.02 rad about a vertical axis
+  // far away and a shift: restoring the oldest one's position and yaw brings every state back,
+  // poses and velocities, biases untouched.
+  imu::testing::ImuRun run;
+  std::vector<std::unique_ptr<StateBlocks>> window;
+  for (double t : {20.0, 20.5, 21.0}) {
+    ImuState s;
+    s.t_s = t;
+    s.T_world_imu = run.pose(t);
+    s.v_world = run.traj.at(t).v_world;
+    s.accel_bias = Eigen::Vector3d(0.01, 0.02, 0.03);
+    window.push_back(std::make_unique<StateBlocks>());
+    window.back()->setState(s);
+  }
+  std::vector<ImuState> before;
+  for (const auto& x : window) before.push_back(x->state());
+  const Eigen::Vector3d p0 = before[0].T_world_imu.translation();
+  const double yaw0 = yawOf(*window[0]);
+  Eigen::Isometry3d slide = Eigen::Isometry3d::Identity();
+  slide.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  slide.translation() = Eigen::Vector3d(30.0, -12.0, 0.4);
+  for (auto& x : window) {
+    ImuState s = x->state();
+    s.T_world_imu = slide * s.T_world_imu;
+    s.v_world = slide.linear() * s.v_world;
+    x->setState(s);
+  }
+  ASSERT_GT((window[2]->state().T_world_imu.translation() - before[2].T_world_imu.translation()).norm(), 1.0);
+  restoreOldestPositionAndYaw(window, p0, yaw0);
+  for (std::size_t i = 0; i < window.size(); ++i) {
+    const ImuState s = window[i]->state();
+    EXPECT_LT((s.T_world_imu.translation() - before[i].T_world_imu.translation()).norm(), 1e-9) << i;
+    EXPECT_LT(Eigen::AngleAxisd(s.T_world_imu.linear().transpose() * before[i].T_world_imu.linear()).angle(), 1e-9) << i;
+    EXPECT_LT((s.v_world - before[i].v_world).norm(), 1e-9) << i;
+    EXPECT_EQ(s.accel_bias, before[i].accel_bias) << i;
+  }
+}
+
+TEST(ImuCentricFuser, HoldingTheGaugeKeepsTheOldestStateAndChangesNothingElse) {
+  // hold_gauge moves the window back after each solve so that its oldest state keeps its position
+  // and yaw: the start, the oldest state until it leaves, comes out exactly as initialised, and the
+  // motion between the states (what the constraints and the IMU see) is the same as without it.
+  // A rotation about the wrong point, or velocities left unturned, would break the second.
+  FusedConfig hold;
+  hold.hold_gauge = true;
+  FusedConfig free = hold;
+  free.hold_gauge = false;
+  const VioStretch v{true};
+  const FuserRun held = runFuser(true, 1e9, 1e9, hold, v);
+  const FuserRun open = runFuser(true, 1e9, 1e9, free, v);
+  ASSERT_EQ(held.out.size(), 201u);
+  ASSERT_EQ(open.out.size(), 201u);
+  imu::testing::ImuRun run;
+  const Eigen::Isometry3d start = run.pose(20.0);
+  const Eigen::Isometry3d& out0 = held.out.front().state.T_world_imu;
+  EXPECT_LT((out0.translation() - start.translation()).norm(), 1e-9);
+  EXPECT_NEAR(yawOf(out0), yawOf(start), 1e-12);
+  double worst = 0.0;
+  for (std::size_t i = 1; i < held.out.size(); ++i) {
+    const Eigen::Isometry3d dh = held.out[i - 1].state.T_world_imu.inverse() * held.out[i].state.T_world_imu;
+    const Eigen::Isometry3d d0 = open.out[i - 1].state.T_world_imu.inverse() * open.out[i].state.T_world_imu;
+    worst = std::max(worst, (dh.translation() - d0.translation()).norm());
+    EXPECT_NEAR(held.out[i].state.v_world.norm(), open.out[i].state.v_world.norm(), 1e-3) << i;
+  }
+  EXPECT_LT(worst, 3e-4);
+  EXPECT_LT(held.final_position_error_m, 0.05);
+  std::cout << "hold_gauge: start moved by " << (open.out.front().state.T_world_imu.translation() - start.translation()).norm()
+            << " m without it; largest difference of a step " << worst << " m\n";
 }
 
 }  // namespace

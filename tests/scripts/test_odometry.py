@@ -202,7 +202,8 @@ class Odometry(TmpCase):
                          ("initial_trust_region", "nan"), ("vio_gate_chi2", "-1"), ("vio_gate_chi2", "nan"),
                          ("vio_restart_after", "-1"), ("feedback_scale_lio", "2"), ("feedback_scale_vio", "-0.5"),
                          ("standstill_sigma_m", "0"), ("standstill_velocity_sigma_m_s", "-1"),
-                         ("standstill_wheel_speed_m_s", "0"), ("standstill_imu_variance_ratio", "nan")):
+                         ("standstill_wheel_speed_m_s", "0"), ("standstill_imu_variance_ratio", "nan"),
+                         ("hold_gauge", "maybe")):
             r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--set", "odometry.mode=fused",
                               "--set", f"odometry.fused.{key}={bad}"])
             self.assertEqual(r.returncode, 2, f"{key}={bad}: {r.stderr}")
