@@ -178,14 +178,11 @@ void runFusedOdometry(StageContext& ctx) {
   if (frames.empty()) throw InputError((ingestDir / "lidar_index.bin").string() + ": no LiDAR frames");
   if (imuAll.size() < 2) throw InputError((ingestDir / "imu.bin").string() + ": fewer than two IMU samples");
   if (images.empty()) ctx.warn((ingestDir / "camera_index.bin").string() + ": no camera images: the VIO constrains nothing");
-  // Standstill: the wheel speeds and the IMU readings, in time order.
+  // Standstill: the wheel speeds, in time order (the IMU readings are taken per interval).
   std::vector<odometry::WheelSample> wheel;
-  std::vector<imu::ImuMeasurement> imuForStandstill;
   if (fusedCfg.standstill) {
     if (in.hasWheel()) {
       for (const auto& w : in.wheel()) wheel.push_back({w.t_s, w.speed_m_s});
-      imuForStandstill.reserve(imuAll.size());
-      for (const auto& s : imuAll) imuForStandstill.push_back(measurementOf(s));
     } else {
       ctx.warn((ingestDir / "wheel.bin").string() + ": no wheel speeds: no standstill constraints (odometry.fused.standstill)");
     }
@@ -295,7 +292,11 @@ void runFusedOdometry(StageContext& ctx) {
                                                   fusedCfg.fuser.vio_sigma_m + fusedCfg.fuser.vio_sigma_per_m * dist,
                                                   fusedCfg.fuser.vio_sigma_rad));
       }
-      const bool still = !wheel.empty() && standstill.stillOver(wheel, imuForStandstill, t0, t);
+      // The interval's IMU readings, with a margin (the detector takes exactly [t0, t]).
+      std::vector<imu::ImuMeasurement> imuOfInterval;
+      if (!wheel.empty())
+        for (const auto& s : in.imuBetween(t0 - 0.01, t + 0.01)) imuOfInterval.push_back(measurementOf(s));
+      const bool still = !wheel.empty() && standstill.stillOver(wheel, imuOfInterval, t0, t);
       if (still)
         cs.push_back(odometry::relativeWithSigmas(odometry::kSensorStandstill, t0, Eigen::Isometry3d::Identity(), t,
                                                   Eigen::Isometry3d::Identity(), fusedCfg.standstill_sigma_m,
