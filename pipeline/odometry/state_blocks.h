@@ -2,6 +2,7 @@
 // An IMU-centric state (equation 1) as the two parameter blocks the sliding windows solve:
 // pose [p(3), q(4: x y z w)] = T_world_imu and speed_bias [v_world(3), accel bias(3), gyro bias(3)].
 #include <algorithm>
+#include <cmath>
 
 #include <Eigen/Geometry>
 

@@ -262,7 +262,8 @@ TEST(ImuCentricFuser, HoldingTheGaugeKeepsTheOldestStateAndChangesNothingElse) {
   // hold_gauge moves the window back after each solve so that its oldest state keeps its position
   // and yaw: the start, the oldest state until it leaves, comes out exactly as initialised, and the
   // motion between the states (what the constraints and the IMU see) is the same as without it.
-  // A rotation about the wrong point, or velocities left unturned, would break the second.
+  // On this line the free window hardly slides (its start moves by about 1e-9 m), so this checks
+  // that the hold is wired in and harmless; that the rigid move itself is right is the test above's.
   FusedConfig hold;
   hold.hold_gauge = true;
   FusedConfig free = hold;
