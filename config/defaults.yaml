@@ -172,6 +172,11 @@ odometry:
     lio_relative_variance_share: 0.01
     lio_sigma_floor_m: 0.0001
     lio_sigma_floor_rad: 0.00002
+    # The LIO relative constraint's covariance from the two frames' LiDAR covariances: share: the
+    # share above of their sum; correlated: their errors correlated by 1 - share but of unequal
+    # size, which adds the part that cannot cancel where one frame is better constrained than the
+    # other (docs/ODOMETRY.md "Unequal LiDAR errors").
+    lio_relative_model: correlated
     vio_sigma_m: 0.005
     vio_sigma_per_m: 0.01
     vio_sigma_rad: 0.002

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <vector>
 
 #include "imu/imu_factor.h"  // makePoseManifold
 #include "imu/imu_preintegrator.h"
@@ -39,13 +40,25 @@ struct Node : StateBlocks {
   FusedDiagnostics diag;
 };
 
-// Covariance of a pose from its information ([position, rotation]); directions without
-// information get a variance of 1e6 (1 km, 1000 rad: none, also after scaling).
-Matrix6d covarianceOf(const Matrix6d& information) {
+// A pose's information split into what it knows and what it does not ([position, rotation]):
+// the symmetric square root of the covariance of the directions with information (zero in the
+// others), and the directions without (eigenvalue below 1e-4: a degenerate direction the LIO
+// removed, or the tilt it leaves to gravity).
+struct InformedCovariance {
+  Matrix6d sqrt_covariance = Matrix6d::Zero();
+  std::vector<Eigen::Matrix<double, 6, 1>> uninformed;
+};
+InformedCovariance informedCovarianceOf(const Matrix6d& information) {
   Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (information + information.transpose()));
-  Eigen::Matrix<double, 6, 1> var;
-  for (int i = 0; i < 6; ++i) var[i] = es.eigenvalues()[i] > 1e-4 ? 1.0 / es.eigenvalues()[i] : 1e6;
-  return es.eigenvectors() * var.asDiagonal() * es.eigenvectors().transpose();
+  InformedCovariance c;
+  Eigen::Matrix<double, 6, 1> s;
+  for (int i = 0; i < 6; ++i) {
+    const bool informed = es.eigenvalues()[i] > 1e-4;
+    s[i] = informed ? 1.0 / std::sqrt(es.eigenvalues()[i]) : 0.0;
+    if (!informed) c.uninformed.push_back(es.eigenvectors().col(i));
+  }
+  c.sqrt_covariance = es.eigenvectors() * s.asDiagonal() * es.eigenvectors().transpose();
+  return c;
 }
 
 Matrix6d informationOf(const Matrix6d& covariance) {
@@ -58,7 +71,8 @@ Matrix6d informationOf(const Matrix6d& covariance) {
 
 RelativePoseConstraint relativeFromAbsolute(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_i,
                                             const Matrix6d& H_i, double t_j_s, const Eigen::Isometry3d& T_j,
-                                            const Matrix6d& H_j, double share, double floor_m, double floor_rad) {
+                                            const Matrix6d& H_j, double share, double floor_m, double floor_rad,
+                                            bool correlated) {
   RelativePoseConstraint c;
   c.sensor = sensor;
   c.t_from_s = t_i_s, c.t_to_s = t_j_s;
@@ -71,12 +85,38 @@ RelativePoseConstraint relativeFromAbsolute(std::uint8_t sensor, double t_i_s, c
   Matrix6d A = Matrix6d::Zero();
   A.topLeftCorner<3, 3>() = T_i.linear().transpose();
   A.bottomRightCorner<3, 3>() = T_j.linear().transpose();
-  Matrix6d cov = share * A * (covarianceOf(H_i) + covarianceOf(H_j)) * A.transpose();
+  const InformedCovariance I_i = informedCovarianceOf(H_i), I_j = informedCovarianceOf(H_j);
+  const Matrix6d S_i = A * I_i.sqrt_covariance * A.transpose(), S_j = A * I_j.sqrt_covariance * A.transpose();
+  Matrix6d cov = share * (S_i * S_i + S_j * S_j);
+  if (correlated) {
+    // Errors with correlation 1 - share and unequal sizes: e = S (sqrt(1-share) z + sqrt(share) u),
+    // S the symmetric square root of the covariance, z common to both frames. Their difference
+    // keeps (1 - share) (S_j - S_i)^2 of the common part: where the map under the LiDAR changes
+    // and one frame is constrained five times better than the other, their errors cannot cancel.
+    const Matrix6d D = S_j - S_i;
+    cov += (1.0 - share) * D * D;
+  }
   Eigen::Matrix<double, 6, 1> floorVar;
   floorVar << floor_m * floor_m, floor_m * floor_m, floor_m * floor_m, floor_rad * floor_rad, floor_rad * floor_rad,
       floor_rad * floor_rad;
   cov += floorVar.asDiagonal();
-  c.information = informationOf(cov);
+  Matrix6d info = informationOf(cov);
+  // What either frame does not know, the relative motion does not either: those directions are
+  // marginalised out of the information. Nearly parallel directions of the two frames (a tunnel's
+  // axis that turns by 0.01 rad between them) are one direction: a stand-in variance for each
+  // (1e6 in both, as before session 14) left a difference across them that took the across-track
+  // information from millions to about 2 /m^2.
+  Matrix6d M = Matrix6d::Zero();
+  for (const auto* I : {&I_i, &I_j})
+    for (const auto& n : I->uninformed) M += (A * n) * (A * n).transpose();
+  Eigen::SelfAdjointEigenSolver<Matrix6d> em(M);
+  for (int k = 0; k < 6; ++k) {
+    if (em.eigenvalues()[k] < 0.1) continue;  // 1 - cos 26 degrees: one direction, not two
+    const Eigen::Matrix<double, 6, 1> u = em.eigenvectors().col(k), Hu = info * u;
+    const double uHu = u.dot(Hu);
+    if (uHu > 0) info -= Hu * Hu.transpose() / uHu;
+  }
+  c.information = 0.5 * (info + info.transpose());
   return c;
 }
 

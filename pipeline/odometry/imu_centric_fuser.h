@@ -39,6 +39,9 @@ struct FusedConfig {
   double lio_relative_variance_share = 0.01;
   double lio_sigma_floor_m = 0.0001;
   double lio_sigma_floor_rad = 0.00002;
+  // Model the two frames' LiDAR errors as correlated by 1 - share but of unequal size
+  // (relativeFromAbsolute), instead of the share of their sum alone.
+  bool lio_correlated_errors = true;
   // The VIO's relative constraint: sigma = base + share of the distance travelled (translation,
   // each axis), and a rotation sigma per axis.
   double vio_sigma_m = 0.005;
@@ -82,11 +85,16 @@ struct RelativePoseConstraint {
 
 // From two absolute poses with their information ([position world, rotation world left
 // perturbation]; may be rank-deficient: degenerate directions carry none): their covariances
-// mapped to the relative motion, summed, scaled by `share`, plus the floor.
+// C_i, C_j mapped to the relative motion, summed, scaled by `share`, plus the floor. With
+// `correlated`, the two frames' errors are modelled as correlated by 1 - share but of unequal
+// size, which adds (1 - share) (sqrt(C_j) - sqrt(C_i))^2: the exact covariance of the
+// difference (in one dimension, s_i^2 + s_j^2 - 2 (1 - share) s_i s_j), which the share alone
+// understates wherever the two frames are constrained differently well.
 RelativePoseConstraint relativeFromAbsolute(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_world_i,
                                             const Matrix6d& information_i, double t_j_s,
                                             const Eigen::Isometry3d& T_world_j, const Matrix6d& information_j,
-                                            double share, double floor_sigma_m, double floor_sigma_rad);
+                                            double share, double floor_sigma_m, double floor_sigma_rad,
+                                            bool correlated = false);
 // From two poses with a fixed translation and rotation sigma per axis.
 RelativePoseConstraint relativeWithSigmas(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_world_i,
                                           double t_j_s, const Eigen::Isometry3d& T_world_j, double sigma_m,

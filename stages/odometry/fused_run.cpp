@@ -55,6 +55,10 @@ FusedStageConfig fusedConfigOf(const Config& c) {
   k.fuser.lio_relative_variance_share = c.getDouble("fused.lio_relative_variance_share");
   k.fuser.lio_sigma_floor_m = c.getDouble("fused.lio_sigma_floor_m");
   k.fuser.lio_sigma_floor_rad = c.getDouble("fused.lio_sigma_floor_rad");
+  const std::string lioModel = c.getString("fused.lio_relative_model");
+  if (lioModel != "share" && lioModel != "correlated")
+    throw ConfigError("odometry.fused.lio_relative_model: '" + lioModel + "' is not share or correlated");
+  k.fuser.lio_correlated_errors = lioModel == "correlated";
   k.fuser.vio_sigma_m = c.getDouble("fused.vio_sigma_m");
   k.fuser.vio_sigma_per_m = c.getDouble("fused.vio_sigma_per_m");
   k.fuser.vio_sigma_rad = c.getDouble("fused.vio_sigma_rad");
@@ -284,7 +288,8 @@ void runFusedOdometry(StageContext& ctx) {
                                                       o.state.T_world_imu, o.lidar.information,
                                                       fusedCfg.fuser.lio_relative_variance_share,
                                                       fusedCfg.fuser.lio_sigma_floor_m,
-                                                      fusedCfg.fuser.lio_sigma_floor_rad));
+                                                      fusedCfg.fuser.lio_sigma_floor_rad,
+                                                      fusedCfg.fuser.lio_correlated_errors));
       const auto va = vioPoseAt(vioPoses, t0), vb = vioPoseAt(vioPoses, t);
       if (va && vb) {
         const double dist = (vb->translation() - va->translation()).norm();

@@ -164,6 +164,62 @@ TEST(ImuCentricFuser, RelativeConstraintFromAbsolutePosesKeepsOnlyWhatTheyKnow) 
   EXPECT_LT(c.information(1, 1), 1e6 / 2);
 }
 
+TEST(ImuCentricFuser, CorrelatedLioErrorsOfUnequalSizeDoNotCancel) {
+  // Two frames' LiDAR poses (information in the world frame) know the world's x to 5 and 3 mm;
+  // correlation 1 - share. The relative variance along frame i's x (the world's) is
+  // s_i^2 + s_j^2 - 2 (1 - share) s_i s_j, plus the floor; the share model alone gives
+  // share (s_i^2 + s_j^2). Equal sizes give the share model's. Frame j is turned 90 degrees
+  // about z, which moves only the rotation part.
+  const double share = 0.01, floor_m = 1e-4;
+  auto information = [](double sx_m, double sy_m) {
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    H.diagonal() << 1 / (sx_m * sx_m), 1 / (sy_m * sy_m), 1e8, 1e8, 1e8, 1e8;
+    return H;
+  };
+  const Eigen::Matrix<double, 6, 6> Hi = information(0.005, 0.003), Hj = information(0.003, 0.002);
+  Eigen::Isometry3d Ti = Eigen::Isometry3d::Identity(), Tj = Eigen::Isometry3d::Identity();
+  Tj.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Tj.translation() = Eigen::Vector3d(0.5, 0.0, 0.0);
+  auto varianceX = [&](const Eigen::Matrix<double, 6, 6>& Ha, const Eigen::Matrix<double, 6, 6>& Hb, bool correlated) {
+    const RelativePoseConstraint c =
+        relativeFromAbsolute(kSensorLio, 0.0, Ti, Ha, 0.1, Tj, Hb, share, floor_m, 1e-5, correlated);
+    return c.information.inverse()(0, 0);  // frame i's x is the world's x
+  };
+  const double si = 0.005, sj = 0.003;
+  EXPECT_NEAR(varianceX(Hi, Hj, true), si * si + sj * sj - 2 * (1 - share) * si * sj + floor_m * floor_m, 1e-10);
+  EXPECT_NEAR(varianceX(Hi, Hj, false), share * (si * si + sj * sj) + floor_m * floor_m, 1e-10);
+  const Eigen::Matrix<double, 6, 6> Hsame = information(0.004, 0.004);
+  EXPECT_NEAR(varianceX(Hsame, Hsame, true), varianceX(Hsame, Hsame, false), 1e-12);
+}
+
+TEST(ImuCentricFuser, LioConstraintKeepsWhatTwoSlightlyTurnedDegenerateFramesKnowAcross) {
+  // Both frames degenerate along the track (no information), 3 mm across, the track turning by
+  // 0.01 rad between them: across the track the relative constraint keeps what the two frames
+  // know (what they do not know must not leak across).
+  auto information = [](double heading_rad) {
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    H.diagonal() << 0.0, 1 / (0.003 * 0.003), 1e8, 1e8, 1e8, 1e8;
+    Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Identity();
+    R.topLeftCorner<3, 3>() = Eigen::AngleAxisd(heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return Eigen::Matrix<double, 6, 6>(R * H * R.transpose());
+  };
+  const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  auto acrossInformation = [&](bool correlated) {
+    return relativeFromAbsolute(kSensorLio, 0.0, T, information(0.0), 0.1, T, information(0.01), 0.01, 1e-4, 1e-5,
+                                correlated)
+        .information(1, 1);
+  };
+  // Either model: 0.1 x (3 mm)^2 x 2 plus the floor, about 5e6 /m^2 (a stand-in variance of 1e6
+  // along each frame's degenerate direction gave 2 /m^2).
+  EXPECT_GT(acrossInformation(false), 4e6);
+  EXPECT_GT(acrossInformation(true), 4e6);
+  // Degenerate along two different directions (x and y): the relative motion knows neither.
+  const RelativePoseConstraint c =
+      relativeFromAbsolute(kSensorLio, 0.0, T, information(0.0), 0.1, T, information(M_PI / 2), 0.01, 1e-4, 1e-5, true);
+  EXPECT_LT((c.information.topLeftCorner<2, 2>().norm()), 1e-6);
+  EXPECT_GT(c.information(2, 2), 1e7);
+}
+
 }  // namespace
 }  // namespace metroloc::odometry
 

@@ -203,7 +203,7 @@ class Odometry(TmpCase):
                          ("vio_restart_after", "-1"), ("feedback_scale_lio", "2"), ("feedback_scale_vio", "-0.5"),
                          ("standstill_sigma_m", "0"), ("standstill_velocity_sigma_m_s", "-1"),
                          ("standstill_wheel_speed_m_s", "0"), ("standstill_imu_variance_ratio", "nan"),
-                         ("hold_gauge", "maybe")):
+                         ("hold_gauge", "maybe"), ("lio_relative_model", "exact")):
             r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--set", "odometry.mode=fused",
                               "--set", f"odometry.fused.{key}={bad}"])
             self.assertEqual(r.returncode, 2, f"{key}={bad}: {r.stderr}")
