@@ -50,7 +50,7 @@ std::vector<StateInput> stageInputs(const imu::testing::ImuRun& run, double t0, 
     for (const auto& [ts, Ts] : lio)
       in.constraints.push_back(relativeFromAbsolute(kSensorLio, ts, Ts, info, t, Tl, info,
                                                     cfg.lio_relative_variance_share, cfg.lio_sigma_floor_m,
-                                                    cfg.lio_sigma_floor_rad));
+                                                    cfg.lio_sigma_floor_rad, cfg.lio_correlated_errors));
     const double dist = (run.pose(t).translation() - run.pose(tp).translation()).norm();
     in.constraints.push_back(relativeWithSigmas(kSensorVio, tp, noisy(run.pose(tp), 0.003, 0.001, rng), t,
                                                 noisy(run.pose(t), 0.003, 0.001, rng),

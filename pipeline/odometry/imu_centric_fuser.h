@@ -89,12 +89,14 @@ struct RelativePoseConstraint {
 // `correlated`, the two frames' errors are modelled as correlated by 1 - share but of unequal
 // size, which adds (1 - share) (sqrt(C_j) - sqrt(C_i))^2: the exact covariance of the
 // difference (in one dimension, s_i^2 + s_j^2 - 2 (1 - share) s_i s_j), which the share alone
-// understates wherever the two frames are constrained differently well.
+// understates wherever the two frames are constrained differently well. The directions that
+// either frame has no information in are marginalised out of the result (nearly parallel ones
+// of the two frames as one).
 RelativePoseConstraint relativeFromAbsolute(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_world_i,
                                             const Matrix6d& information_i, double t_j_s,
                                             const Eigen::Isometry3d& T_world_j, const Matrix6d& information_j,
                                             double share, double floor_sigma_m, double floor_sigma_rad,
-                                            bool correlated = false);
+                                            bool correlated);
 // From two poses with a fixed translation and rotation sigma per axis.
 RelativePoseConstraint relativeWithSigmas(std::uint8_t sensor, double t_i_s, const Eigen::Isometry3d& T_world_i,
                                           double t_j_s, const Eigen::Isometry3d& T_world_j, double sigma_m,

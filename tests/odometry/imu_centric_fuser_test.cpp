@@ -157,7 +157,7 @@ TEST(ImuCentricFuser, RelativeConstraintFromAbsolutePosesKeepsOnlyWhatTheyKnow) 
   H.diagonal() << 0.0, 1e6, 1e6, 1e6, 1e6, 1e6;
   Eigen::Isometry3d Ti = Eigen::Isometry3d::Identity(), Tj = Eigen::Isometry3d::Identity();
   Tj.translation() = Eigen::Vector3d(0.5, 0.0, 0.0);
-  const RelativePoseConstraint c = relativeFromAbsolute(kSensorLio, 0.0, Ti, H, 0.1, Tj, H, 1.0, 0.001, 0.0005);
+  const RelativePoseConstraint c = relativeFromAbsolute(kSensorLio, 0.0, Ti, H, 0.1, Tj, H, 1.0, 0.001, 0.0005, false);
   EXPECT_NEAR(c.T_from_to.translation().x(), 0.5, 1e-12);
   EXPECT_LT(c.information(0, 0), 1.0);
   EXPECT_GT(c.information(1, 1), 1e5 / 2.5);
