@@ -1,9 +1,11 @@
 // Fused mode of the odometry stage (the paper's MetroLoc column): LIO and VIO run side by side on
 // the same recording, each with its own window; the IMU odometry (odometry/imu_centric_fuser.h)
 // takes their relative-pose constraints between the states at the LiDAR frame ends, and its IMU
-// prediction goes back to both as the prior of their next frame. The outputs are the LIO mode's
-// files with the fused states (trajectory.tum at IMU rate, frames.tum at the LiDAR frame ends),
-// diagnostics.json with the sensors that constrained each frame, and vio_diagnostics.json.
+// prediction goes back to the VIO (and, if odometry.fused.feedback_scale_lio > 0, to the LIO) as
+// the prior of its next frame. The outputs are the LIO mode's files with the fused states
+// (trajectory.tum at IMU rate, frames.tum at the LiDAR frame ends), diagnostics.json with the
+// sensors that constrained each frame, vio_diagnostics.json, and lio_frames.tum (the LIO's own
+// poses inside the run).
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -33,7 +35,7 @@ using odometry::Matrix6d;
 struct FusedStageConfig {
   odometry::FusedConfig fuser;
   bool feedback = true;
-  double feedback_scale_lio = 0.1, feedback_scale_vio = 0.1;  // the prediction's information, scaled
+  double feedback_scale_lio = 0.0, feedback_scale_vio = 0.1;  // the prediction's information, scaled
   double vio_wait_s = 1.0;
   int lio_span_states = 1;
   int vio_restart_after = 10;  // consecutive gated VIO constraints before the VIO restarts (0: never)
@@ -328,6 +330,15 @@ void runFusedOdometry(StageContext& ctx) {
     return p;
   };
 
+  // The LIO's own poses inside the fused run, at its LiDAR frames (lio_frames.tum): without the
+  // LIO's feedback (feedback_scale_lio 0, the default) the LIO alone's frames.tum, bit for bit.
+  PoseTrajectory lioFrames;
+  auto keepLioPose = [&](const odometry::LioOutput& o) {
+    if (o.diagnostics.frame_index == static_cast<std::size_t>(-1) || o.diagnostics.points == 0) return;
+    lioFrames.stamps_s.push_back(o.state.t_s);
+    lioFrames.T_world_body.push_back(o.state.T_world_imu);
+  };
+
   std::size_t nextImu = 0;
   while (nextImu < imuAll.size() && imuAll[nextImu].t_s < start.state.t_s - 0.05) ++nextImu;
   auto feedImu = [&](double t) {
@@ -406,7 +417,10 @@ void runFusedOdometry(StageContext& ctx) {
     if (fusedCfg.feedback && fusedCfg.feedback_scale_lio > 0 && prevLio && i > first)
       lio.setPosePrior(priorFrom(timedPrediction(tFrame), fuser.newest().T_world_imu, prevLio->state.T_world_imu,
                                  fusedCfg.feedback_scale_lio));
-    for (auto& o : lio.addFrame(i, frames[i].t_start_s, tFrame, xyz, trel)) lioUnfused.push_back(std::move(o));
+    for (auto& o : lio.addFrame(i, frames[i].t_start_s, tFrame, xyz, trel)) {
+      keepLioPose(o);
+      lioUnfused.push_back(std::move(o));
+    }
     if (i % 50 == 0 && i > first + 1) in.releaseLidarPoints(first, i - 1);
     const auto& d = lio.latestDiagnostics();
     if (i > first + 20 && d.plane_matches + d.line_matches == 0) ++lost;
@@ -415,7 +429,10 @@ void runFusedOdometry(StageContext& ctx) {
     progress.update(i - first + 1);
     ++i;
   }
-  for (auto& o : lio.flush()) lioUnfused.push_back(std::move(o));
+  for (auto& o : lio.flush()) {
+    keepLioPose(o);
+    lioUnfused.push_back(std::move(o));
+  }
   for (auto& v : vio.flush()) {
     vioPoses.push_back({v.state.t_s, v.state.T_world_imu, v.diagnostics.visually_constrained});
     vioDiag.push_back(v.diagnostics);
@@ -435,6 +452,7 @@ void runFusedOdometry(StageContext& ctx) {
   writer.addField("fused_gaps", {{"vio", vioGaps}, {"lio", lioGaps}});
   writer.addField("vio_restarts", vioRestarts);
   writer.finish(start);
+  if (!lioFrames.stamps_s.empty()) writeTumTrajectoryFile(ctx.out() / "lio_frames.tum", lioFrames);
   writeVioDiagnostics(ctx.out() / "vio_diagnostics.json", vioDiag, vioBiases);
 
   std::size_t withLio = 0, withVio = 0, imuOnly = 0, still = 0;

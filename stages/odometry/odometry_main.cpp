@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   const StageSpec spec{"odometry",
                        "IMU-centric odometry: LiDAR-inertial (MetroLIO, mode lio: rail, edge and plane features) or visual-inertial (MetroVIO, mode vio: tracked points with LiDAR depth) in a sliding window, or both fused IMU-centrically (MetroLoc, mode fused)",
                        "ingest/ (imu, lidar, camera in vio and fused mode, gnss for the start's origin and heading), ingest/rig.yaml",
-                       "odometry/: trajectory.tum frames.tum georef.json diagnostics.json rail_points.bin features.bin (vio, fused: vio_diagnostics.json)"};
+                       "odometry/: trajectory.tum frames.tum georef.json diagnostics.json rail_points.bin features.bin (vio, fused: vio_diagnostics.json; fused: lio_frames.tum)"};
   return runStage(argc, argv, spec, [](StageContext& ctx) {
     const std::string mode = ctx.stageConfig().getString("mode");
     if (mode != "lio" && mode != "vio" && mode != "fused")

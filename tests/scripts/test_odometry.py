@@ -164,6 +164,10 @@ class Odometry(TmpCase):
         ates = {m: self.mode_ate(run, m) for m in ("lio", "vio", "fused")}
         print("\nATE (SE(3)) seed %d: lio %.3f m, vio %.3f m, fused %.3f m" % (FUSED_SEED, ates["lio"], ates["vio"], ates["fused"]))
         self.assertLess(ates["fused"], max(ates["lio"], ates["vio"]))
+        # Without the LIO's feedback (odometry.fused.feedback_scale_lio 0, the default) the LIO
+        # inside the fused run is the LIO alone: lio_frames.tum is the lio mode's frames.tum.
+        self.assertEqual((run / "odometry" / "lio_frames.tum").read_bytes(), (run / "frames_lio.tum").read_bytes(),
+                         "the LIO inside the fused run is not the LIO alone")
         diag = json.loads((run / "odometry" / "diagnostics.json").read_text())
         validator("odometry_diagnostics.schema.json").validate(diag)
         validator("odometry_vio_diagnostics.schema.json").validate(json.loads((run / "odometry" / "vio_diagnostics.json").read_text()))
