@@ -198,11 +198,11 @@ odometry:
     feedback: true
     # The feedback's weight in each estimator: the prediction's information times this (0: none
     # to that estimator). The estimators already hold their own IMU factors, so the prediction
-    # counts the IMU a second time (docs/ODOMETRY.md, "feedback"). None to the LIO (session 15):
-    # fed the fusion's prediction, the LIO returns the fusion's own errors as its next relative
-    # constraints; without it the LIO inside the fused run is the LIO alone, bit for bit
-    # (docs/ODOMETRY.md "The LIO's feedback, off").
-    feedback_scale_lio: 0.0
+    # counts the IMU a second time (docs/ODOMETRY.md, "feedback"). With feedback_scale_lio 0 the
+    # LIO inside the fused run is the LIO alone, bit for bit (odometry/lio_frames.tum); measured
+    # in session 15 and not the default: worse on 5 of 7 fresh runs (docs/ODOMETRY.md "The LIO's
+    # feedback, measured").
+    feedback_scale_lio: 0.1
     feedback_scale_vio: 0.1
     vio_wait_s: 1.0
     # LIO constraints from each of the last this many fused states to the new one (1: consecutive

@@ -1,8 +1,8 @@
 // Fused mode of the odometry stage (the paper's MetroLoc column): LIO and VIO run side by side on
 // the same recording, each with its own window; the IMU odometry (odometry/imu_centric_fuser.h)
 // takes their relative-pose constraints between the states at the LiDAR frame ends, and its IMU
-// prediction goes back to the VIO (and, if odometry.fused.feedback_scale_lio > 0, to the LIO) as
-// the prior of its next frame. The outputs are the LIO mode's files with the fused states
+// prediction goes back to both (each as odometry.fused.feedback_scale_lio / _vio allows) as the
+// prior of their next frame. The outputs are the LIO mode's files with the fused states
 // (trajectory.tum at IMU rate, frames.tum at the LiDAR frame ends), diagnostics.json with the
 // sensors that constrained each frame, vio_diagnostics.json, and lio_frames.tum (the LIO's own
 // poses inside the run).
@@ -35,7 +35,7 @@ using odometry::Matrix6d;
 struct FusedStageConfig {
   odometry::FusedConfig fuser;
   bool feedback = true;
-  double feedback_scale_lio = 0.0, feedback_scale_vio = 0.1;  // the prediction's information, scaled
+  double feedback_scale_lio = 0.1, feedback_scale_vio = 0.1;  // the prediction's information, scaled
   double vio_wait_s = 1.0;
   int lio_span_states = 1;
   int vio_restart_after = 10;  // consecutive gated VIO constraints before the VIO restarts (0: never)
@@ -331,7 +331,7 @@ void runFusedOdometry(StageContext& ctx) {
   };
 
   // The LIO's own poses inside the fused run, at its LiDAR frames (lio_frames.tum): without the
-  // LIO's feedback (feedback_scale_lio 0, the default) the LIO alone's frames.tum, bit for bit.
+  // LIO's feedback (feedback_scale_lio 0) the LIO alone's frames.tum, bit for bit.
   PoseTrajectory lioFrames;
   auto keepLioPose = [&](const odometry::LioOutput& o) {
     if (o.diagnostics.frame_index == static_cast<std::size_t>(-1) || o.diagnostics.points == 0) return;

@@ -164,10 +164,6 @@ class Odometry(TmpCase):
         ates = {m: self.mode_ate(run, m) for m in ("lio", "vio", "fused")}
         print("\nATE (SE(3)) seed %d: lio %.3f m, vio %.3f m, fused %.3f m" % (FUSED_SEED, ates["lio"], ates["vio"], ates["fused"]))
         self.assertLess(ates["fused"], max(ates["lio"], ates["vio"]))
-        # Without the LIO's feedback (odometry.fused.feedback_scale_lio 0, the default) the LIO
-        # inside the fused run is the LIO alone: lio_frames.tum is the lio mode's frames.tum.
-        self.assertEqual((run / "odometry" / "lio_frames.tum").read_bytes(), (run / "frames_lio.tum").read_bytes(),
-                         "the LIO inside the fused run is not the LIO alone")
         diag = json.loads((run / "odometry" / "diagnostics.json").read_text())
         validator("odometry_diagnostics.schema.json").validate(diag)
         validator("odometry_vio_diagnostics.schema.json").validate(json.loads((run / "odometry" / "vio_diagnostics.json").read_text()))
@@ -199,6 +195,16 @@ class Odometry(TmpCase):
                          env_extra={"GLIBC_TUNABLES": "glibc.malloc.arena_max=1"})
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual((run / "odometry" / "frames.tum").read_bytes(), fused, "fused odometry not repeatable")
+        # lio_frames.tum: the LIO's own poses inside the fused run. Fed the fusion's prediction (the
+        # default) they differ from the LIO alone's; without that feedback they are the lio mode's
+        # frames.tum, bit for bit.
+        lio_alone = (run / "frames_lio.tum").read_bytes()
+        self.assertNotEqual((run / "odometry" / "lio_frames.tum").read_bytes(), lio_alone)
+        r = self.run_cmd([ODOMETRY, "--run", run, "--quiet", "--threads", "1", "--set", "odometry.mode=fused",
+                          "--set", "odometry.fused.feedback_scale_lio=0"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual((run / "odometry" / "lio_frames.tum").read_bytes(), lio_alone,
+                         "without its feedback the LIO inside the fused run is not the LIO alone")
         # A fused setting out of range is a usage error naming it (checked once the inputs are
         # read), and the odometry already there is left as it was.
         before = (run / "odometry" / "frames.tum").read_bytes()
