@@ -251,7 +251,7 @@ void runFusedOdometry(StageContext& ctx) {
       lioPending.pop_front();
       o.state = f.state;
       o.imu_from_previous = std::move(f.imu_from_previous);
-      const bool frame = o.diagnostics.frame_index != static_cast<std::size_t>(-1) && o.diagnostics.points > 0;
+      const bool frame = isLidarFrame(o);
       const std::size_t fi = o.diagnostics.frame_index;
       writer.add(std::move(o), fi < frames.size() ? frames[fi].t_start_s : 0.0);
       if (!frame) continue;
@@ -334,7 +334,7 @@ void runFusedOdometry(StageContext& ctx) {
   // LIO's feedback (feedback_scale_lio 0) the LIO alone's frames.tum, bit for bit.
   PoseTrajectory lioFrames;
   auto keepLioPose = [&](const odometry::LioOutput& o) {
-    if (o.diagnostics.frame_index == static_cast<std::size_t>(-1) || o.diagnostics.points == 0) return;
+    if (!isLidarFrame(o)) return;
     lioFrames.stamps_s.push_back(o.state.t_s);
     lioFrames.T_world_body.push_back(o.state.T_world_imu);
   };

@@ -39,6 +39,11 @@ inline FeatureRecord recordOf(std::uint8_t kind, const odometry::VoxelKey& key, 
   return r;
 }
 
+// Whether an output is a LiDAR frame with points (frames.tum's rows; not the start state).
+inline bool isLidarFrame(const odometry::LioOutput& o) {
+  return o.diagnostics.frame_index != static_cast<std::size_t>(-1) && o.diagnostics.points > 0;
+}
+
 // Collects outputs in order and writes them as they come.
 class LioOutputWriter {
  public:
@@ -48,7 +53,7 @@ class LioOutputWriter {
   }
 
   void add(odometry::LioOutput&& o, double t_start_s) {
-    const bool lidarFrame = o.diagnostics.frame_index != static_cast<std::size_t>(-1) && o.diagnostics.points > 0;
+    const bool lidarFrame = isLidarFrame(o);
     if (prev_) {
       for (const auto& p : odometry::imuRatePoses(prev_->state, o.state, o.imu_from_previous,
                                                   earth_.gravity_world(prev_->state.T_world_imu.translation()))) {
